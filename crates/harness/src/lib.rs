@@ -1,0 +1,6 @@
+//! Scenario runner: MuJoCo simulation with the aRNS in the loop, sensing, and recorders.
+//!
+//! Layout: `scenario` (files → validated config), `sense` (MuJoCo contacts → aRNS input),
+//! `run` (the control loop), `record` (sinks: CSV, summary JSON, Rerun `.rrd`).
+
+pub mod record;

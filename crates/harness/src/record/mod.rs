@@ -1,0 +1,92 @@
+//! Recorders: sinks that receive one [`StepRecord`] per control step and the run's
+//! [`Event`]s. The loop does not know which sinks are attached.
+
+/// Everything recorded about one control step. Borrowed so that recording allocates nothing
+/// on the per-step path.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord<'a> {
+    /// Control step index k (0-based).
+    pub step: u64,
+    /// Simulated time t = k·T_s, seconds.
+    pub t_s: f64,
+    /// Aggregated penetration depth of the tissue contact, metres (0 when no contact).
+    pub depth_m: f64,
+    /// Contact normal force on the tissue, newtons.
+    pub force_n: f64,
+    /// Contact stress (mean Hertz pressure), pascals.
+    pub stress_pa: f64,
+    /// BioTac-like thermal signal T_AC, counts.
+    pub t_ac: f64,
+    /// Spiking state (Eq. (14)) and its parts.
+    pub p_sigma: f64,
+    pub r_delta: f64,
+    pub r_eff: f64,
+    pub r_v: f64,
+    pub xi: f64,
+    /// Mechanical pain class 1..=4 (I..IV).
+    pub pain_class: u8,
+    /// Thermal pain class 1..=2.
+    pub thermal_class: u8,
+    /// Joint positions q, rad (or m for the 1-DoF rig).
+    pub q: &'a [f64],
+    /// Adapted equilibrium q_d.
+    pub q_d: &'a [f64],
+    /// Adapted stiffness diagonal K_d.
+    pub k_d: &'a [f64],
+    /// Feed-forward torque τ_ff.
+    pub tau_ff: &'a [f64],
+    /// Commanded (saturated) joint torque τ, N·m (N for the 1-DoF rig).
+    pub tau: &'a [f64],
+    /// Number of joints whose command was saturated this step.
+    pub saturated: u32,
+    /// Contact point and force on the tissue in world coordinates, when in contact.
+    pub contact: Option<ContactViz>,
+    /// Body world positions, `nbody × 3` flattened (MuJoCo `xpos`).
+    pub xpos: &'a [f64],
+    /// Body world orientations, `nbody × 4` flattened, **w x y z** (MuJoCo `xquat`).
+    pub xquat: &'a [f64],
+}
+
+/// Contact point and force for drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactViz {
+    pub point_in_world: [f64; 3],
+    pub force_in_world: [f64; 3],
+}
+
+/// Which pain channel a transition belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Channel {
+    Mechanical,
+    Thermal,
+}
+
+/// Something that happened at a point in simulated time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EventKind {
+    /// A pain-class transition (classes 1-based: I = 1).
+    Transition { channel: Channel, from: u8, to: u8 },
+    /// A scripted scenario event or a notable occurrence (press starts, contact lost, reset).
+    Note(String),
+    /// A fault (divergence, MuJoCo warning).
+    Warning(String),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    pub step: u64,
+    pub t_s: f64,
+    pub kind: EventKind,
+}
+
+/// A sink for a run's trace.
+pub trait Recorder {
+    /// Called once per control step, in order.
+    fn record_step(&mut self, rec: &StepRecord<'_>) -> std::io::Result<()>;
+    /// Called for each event, after the step record of the same step.
+    fn record_event(&mut self, ev: &Event) -> std::io::Result<()>;
+    /// Flush and close. `complete = false` marks a run that ended early (error, divergence,
+    /// interruption): the sink must still leave a valid file, marked incomplete.
+    fn finish(&mut self, complete: bool) -> std::io::Result<()>;
+}

@@ -1,0 +1,75 @@
+//! Generates raw bindings to Debian's MuJoCo 2.2.2 (`libmujoco-dev`) with bindgen.
+//!
+//! Fails with an actionable message when the headers or libclang are missing.
+
+use std::env;
+use std::path::{Path, PathBuf};
+
+/// Where Debian's `libmujoco-dev` puts things.
+const INCLUDE_DIR: &str = "/usr/include";
+const HEADER: &str = "/usr/include/mujoco/mujoco.h";
+const LIB_DIR: &str = "/usr/lib/x86_64-linux-gnu";
+const INSTALL_HINT: &str = "apt-get install -y libmujoco-dev libclang-dev";
+
+fn fail(msg: &str) -> ! {
+    // `cargo:warning` shows even when the panic message is truncated.
+    println!("cargo:warning=mujoco-sys: {msg}");
+    panic!("\n\nmujoco-sys: {msg}\n\n");
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=wrapper.h");
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed={HEADER}");
+    println!("cargo:rerun-if-env-changed=LIBCLANG_PATH");
+
+    if !Path::new(HEADER).is_file() {
+        fail(&format!(
+            "MuJoCo header {HEADER} not found. Install MuJoCo 2.2.2 with `{INSTALL_HINT}`."
+        ));
+    }
+
+    println!("cargo:rustc-link-search=native={LIB_DIR}");
+    println!("cargo:rustc-link-lib=dylib=mujoco");
+    // Exposed to dependents as DEP_MUJOCO_INCLUDE (the crate has `links = "mujoco"`).
+    println!("cargo:include={INCLUDE_DIR}");
+
+    // bindgen panics (instead of returning Err) when libclang cannot be loaded; turn
+    // both failure modes into one clear message.
+    let generated = std::panic::catch_unwind(|| {
+        bindgen::Builder::default()
+            .header("wrapper.h")
+            .clang_arg(format!("-I{INCLUDE_DIR}"))
+            .allowlist_function("mj.*")
+            .allowlist_type("mj.*")
+            .allowlist_var("mj.*")
+            .allowlist_var("mju_user_error")
+            .allowlist_var("mju_user_warning")
+            // Our error handler unwinds (panics) through MuJoCo's frames.
+            .override_abi(bindgen::Abi::CUnwind, ".*")
+            .default_enum_style(bindgen::EnumVariation::Consts)
+            .prepend_enum_name(false)
+            .layout_tests(true)
+            .derive_default(true)
+            .derive_debug(false)
+            .generate_comments(true)
+            .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
+            .generate()
+    });
+    let bindings = match generated {
+        Ok(Ok(b)) => b,
+        Ok(Err(e)) => fail(&format!(
+            "bindgen failed on {HEADER}: {e}. Make sure libclang and the MuJoCo 2.2.2 headers \
+             are installed: `{INSTALL_HINT}` (set LIBCLANG_PATH if libclang is elsewhere)."
+        )),
+        Err(_) => fail(&format!(
+            "bindgen could not run (libclang missing?). Install it with `{INSTALL_HINT}` \
+             (set LIBCLANG_PATH if libclang is elsewhere)."
+        )),
+    };
+
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    if let Err(e) = bindings.write_to_file(out.join("bindings.rs")) {
+        fail(&format!("could not write bindings to OUT_DIR: {e}"));
+    }
+}

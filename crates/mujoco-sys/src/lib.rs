@@ -1,0 +1,54 @@
+//! Raw FFI bindings to MuJoCo 2.2.2 as packaged by Debian (`libmujoco-dev`).
+//!
+//! Generated at build time by bindgen from `<mujoco/mujoco.h>`; everything matching `mj.*`
+//! plus the `mju_user_error` / `mju_user_warning` handler globals. All functions use the
+//! `"C-unwind"` ABI so that a Rust panic raised inside an error handler may unwind through
+//! MuJoCo's frames to a `catch_unwind` in the safe wrapper (`mujoco-safe`).
+//!
+//! Enums are generated as plain integer constants (`mjtObj`, `mjOBJ_BODY`, ...).
+//! Bindgen's layout tests are kept: `cargo test -p mujoco-sys` checks the size, alignment and
+//! field offsets of every generated struct against what clang computed from the C headers.
+//!
+//! Everything here is `unsafe`; use the `mujoco-safe` crate instead.
+
+#![allow(non_upper_case_globals, non_camel_case_types, non_snake_case)]
+#![allow(clippy::all, rustdoc::all, missing_docs, missing_debug_implementations)]
+#![allow(unsafe_op_in_unsafe_fn)]
+
+include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+
+/// The MuJoCo version these bindings were generated from (`mjVERSION_HEADER`, 222 = 2.2.2).
+///
+/// Bindgen also emits `mjVERSION_HEADER` itself (as `u32`); this is the same value typed like
+/// the return value of [`mj_version`].
+pub const MJ_VERSION_HEADER: i32 = mjVERSION_HEADER as i32;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_version_is_2_2_2() {
+        assert_eq!(mjVERSION_HEADER, 222);
+    }
+
+    #[test]
+    fn library_version_matches_header() {
+        // SAFETY: mj_version takes no arguments and only returns a constant.
+        let v = unsafe { mj_version() };
+        assert_eq!(v, MJ_VERSION_HEADER, "libmujoco {v} vs header {MJ_VERSION_HEADER}");
+    }
+
+    #[test]
+    fn struct_sizes_match_mujoco_2_2_2() {
+        // Sanity beyond bindgen's own layout tests: the VFS is ~2 MB and mjContact has H[36].
+        assert_eq!(
+            std::mem::size_of::<mjVFS>(),
+            4 + (mjMAXVFS * mjMAXVFSNAME) as usize + 4 * mjMAXVFS as usize + 4 /*pad*/
+                + 8 * mjMAXVFS as usize
+        );
+        let c = mjContact::default();
+        assert_eq!(c.H.len(), 36);
+        assert_eq!(c.frame.len(), 9);
+    }
+}

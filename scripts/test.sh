@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The README's test command: install system deps, then build and run the whole test suite
+# with the project's one cargo profile (release) and the persistent target directory
+# configured in .cargo/config.toml (/var/tmp/arns-target, outside the clone).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup-debian.sh
+cargo test --release --workspace --all-targets "$@"
