@@ -1,1 +1,279 @@
-fn main(){}
+//! `arns`: run aRNS scenarios (a KUKA LWR4+ with a fingertip that feels pain, simulated in
+//! MuJoCo 2.2), list/validate/show scenario files.
+//!
+//! Exit codes: 0 success, 1 runtime failure (MuJoCo error, divergence, I/O while running),
+//! 2 bad input (scenario, model, output path), 130 / 143 interrupted by SIGINT / SIGTERM.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use harness::catalog::Catalog;
+use harness::record::csv::CsvRecorder;
+use harness::record::Recorder;
+use harness::run::{self, Prepared, RunOptions, Status, Summary};
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
+}
+
+const CATALOG: Catalog = Catalog { models: embedded::MODELS, scenarios: embedded::SCENARIOS };
+
+/// Simulate the artificial Robot Nervous System (Kuehn & Haddadin, RA-L 2017) on a KUKA
+/// LWR4+ with a soft fingertip in MuJoCo 2.2. Units are SI throughout (m, s, N, N·m, rad, Pa).
+#[derive(Debug, Parser)]
+#[command(name = "arns")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario and print what the robot felt and did.
+    Run {
+        /// Scenario file (JSON) or embedded scenario name (see `arns list`).
+        #[arg(default_value = "finger-press")]
+        scenario: String,
+        /// Rerun recording to write [default: <scenario name>.rrd].
+        #[arg(long, value_name = "PATH", conflicts_with = "no_rrd")]
+        rrd: Option<PathBuf>,
+        /// Do not write a Rerun recording.
+        #[arg(long)]
+        no_rrd: bool,
+        /// Write a CSV trace, one row per control step.
+        #[arg(long, value_name = "PATH")]
+        csv: Option<PathBuf>,
+        /// Write the run summary as JSON.
+        #[arg(long, value_name = "PATH")]
+        summary: Option<PathBuf>,
+    },
+    /// List the embedded scenarios.
+    List,
+    /// Check a scenario file (and its model) without running it.
+    Validate {
+        /// Scenario file or embedded name.
+        scenario: String,
+    },
+    /// Print a scenario's resolved JSON (all defaults filled in), to copy and edit.
+    Show {
+        /// Scenario file or embedded name.
+        scenario: String,
+    },
+}
+
+/// An error with the exit code it maps to.
+#[derive(Debug)]
+struct Failure {
+    code: u8,
+    error: anyhow::Error,
+}
+
+fn bad_input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure { code: 2, error: e.into() }
+}
+
+fn runtime(e: impl Into<anyhow::Error>) -> Failure {
+    Failure { code: 1, error: e.into() }
+}
+
+fn main() -> ExitCode {
+    let version = format!("{} (MuJoCo {})", env!("CARGO_PKG_VERSION"), mujoco::version_string());
+    let matches = match Cli::command().version(version).try_get_matches() {
+        Ok(m) => m,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
+    };
+    match dispatch(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<u8, Failure> {
+    if let Err(e) = mujoco::check_version() {
+        return Err(runtime(e));
+    }
+    match cli.command {
+        Command::List => {
+            for name in CATALOG.scenario_names() {
+                let desc = CATALOG.load_scenario(name).map(|l| l.scenario.description).unwrap_or_else(|e| format!("(invalid: {e})"));
+                println!("{name:<18} {desc}");
+            }
+            Ok(0)
+        }
+        Command::Validate { scenario } => {
+            let loaded = CATALOG.load_scenario(&scenario).map_err(bad_input)?;
+            let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
+            println!(
+                "{}: ok ({} joints, {} steps of {} s)",
+                prep.origin_name,
+                prep.n_joints(),
+                prep.scenario.steps(),
+                prep.scenario.timestep_s
+            );
+            Ok(0)
+        }
+        Command::Show { scenario } => {
+            let loaded = CATALOG.load_scenario(&scenario).map_err(bad_input)?;
+            let text = serde_json::to_string_pretty(&loaded.scenario).map_err(runtime)?;
+            println!("{text}");
+            Ok(0)
+        }
+        Command::Run { scenario, rrd, no_rrd, csv, summary } => run_command(&scenario, rrd, no_rrd, csv, summary),
+    }
+}
+
+/// Fail early if `path` cannot be created (missing or read-only directory).
+fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(bad_input(anyhow::anyhow!("{what} {}: directory {} does not exist", path.display(), dir.display())));
+    }
+    let probe = dir.join(format!(".arns-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .map_err(|e| bad_input(anyhow::anyhow!("{what} {}: cannot write in {}: {e}", path.display(), dir.display())))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+fn run_command(
+    scenario: &str,
+    rrd: Option<PathBuf>,
+    no_rrd: bool,
+    csv: Option<PathBuf>,
+    summary_path: Option<PathBuf>,
+) -> Result<u8, Failure> {
+    let loaded = CATALOG.load_scenario(scenario).map_err(bad_input)?;
+    let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
+    let rrd_path = if no_rrd { None } else { Some(rrd.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name)))) };
+    for (p, what) in [(&rrd_path, "--rrd"), (&csv, "--csv"), (&summary_path, "--summary")] {
+        if let Some(p) = p {
+            check_writable(p, what)?;
+        }
+    }
+
+    let mut recorders: Vec<Box<dyn Recorder>> = Vec::new();
+    let mut csv_rec = match &csv {
+        Some(p) => Some(CsvRecorder::create(p, prep.n_joints()).with_context(|| format!("--csv {}", p.display())).map_err(bad_input)?),
+        None => None,
+    };
+    if let Some(p) = &rrd_path {
+        let meta = harness::record::rerun::RecordingMeta {
+            scenario_name: prep.scenario.name.clone(),
+            scenario_json: serde_json::to_string_pretty(&prep.scenario).map_err(runtime)?,
+            program_version: env!("CARGO_PKG_VERSION").to_owned(),
+            mujoco_version: mujoco::version_string(),
+            timestep_s: prep.scenario.timestep_s,
+            joint_names: prep.joint_names.clone(),
+        };
+        let scene = harness::record::rerun::SceneGeometry::from_model(&prep.model);
+        let rec = harness::record::rerun::RerunRecorder::create(p, &meta, &scene, 60.0)
+            .with_context(|| format!("--rrd {}", p.display()))
+            .map_err(bad_input)?;
+        recorders.push(Box::new(rec));
+    }
+
+    let signal = Arc::new(AtomicUsize::new(0));
+    for (sig, value) in [(signal_hook::consts::SIGINT, 2usize), (signal_hook::consts::SIGTERM, 15usize)] {
+        // A second signal while the first is being handled ends the process at once.
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, signal.clone()).map_err(runtime)?;
+        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
+    }
+
+    let mut sinks: Vec<&mut dyn Recorder> = recorders.iter_mut().map(|b| b.as_mut() as &mut dyn Recorder).collect();
+    if let Some(c) = csv_rec.as_mut() {
+        sinks.push(c);
+    }
+    let opts = RunOptions { interrupt: Some(&signal) };
+    let summary = run::run(&prep, &mut sinks, &opts).context("writing the trace").map_err(runtime)?;
+    drop(sinks);
+    drop(recorders);
+
+    if let Some(p) = &summary_path {
+        let text = serde_json::to_string_pretty(&summary).map_err(runtime)?;
+        std::fs::write(p, text + "\n").with_context(|| format!("--summary {}", p.display())).map_err(runtime)?;
+    }
+    print_summary(&summary, rrd_path.as_deref(), csv_rec.as_ref().map(|c| c.final_path()), summary_path.as_deref());
+    let _ = Ordering::Relaxed;
+    Ok(match summary.status {
+        Status::Completed => 0,
+        Status::Interrupted { signal, .. } => 128 + signal as u8,
+        Status::Diverged { .. } | Status::Failed { .. } => 1,
+    })
+}
+
+fn roman(c: u8) -> &'static str {
+    match c {
+        1 => "I",
+        2 => "II",
+        3 => "III",
+        4 => "IV",
+        _ => "?",
+    }
+}
+
+fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: Option<&Path>) {
+    println!("scenario {}: {} steps of {} s ({} s simulated)", s.scenario, s.steps, s.timestep_s, s.steps as f64 * s.timestep_s);
+    if s.transitions.is_empty() {
+        println!("  no pain-class transitions (stayed in class I, thermal normal)");
+    }
+    for t in &s.transitions {
+        let (name, from, to) = match t.channel {
+            harness::record::Channel::Mechanical => ("pain", roman(t.from), roman(t.to)),
+            harness::record::Channel::Thermal => (
+                "thermal",
+                if t.from == 1 { "normal" } else { "hot" },
+                if t.to == 1 { "normal" } else { "hot" },
+            ),
+        };
+        println!("  t = {:>8.3} s  {name:<7} {from} → {to}", t.t);
+    }
+    println!(
+        "  peak depth {:.3} mm, peak normal force {:.2} N, peak stress {:.3} kPa",
+        s.peak.depth_m * 1e3,
+        s.peak.force_n,
+        s.peak.stress_pa * 1e-3
+    );
+    println!("  final class: pain {}, thermal {}", roman(s.final_pain_class), if s.final_thermal_class == 1 { "normal" } else { "hot" });
+    if s.saturated_steps > 0 {
+        println!("  torque saturated in {} steps", s.saturated_steps);
+    }
+    for (w, c) in &s.mujoco_warnings {
+        println!("  MuJoCo warning {w}: {c}×");
+    }
+    match &s.status {
+        Status::Completed => {}
+        Status::Diverged { t, reason } => println!("  DIVERGED at t = {t:.4} s: {reason}; trace up to there kept, marked incomplete"),
+        Status::Failed { t, message } => println!("  FAILED at t = {t:.4} s: {message}; trace up to there kept, marked incomplete"),
+        Status::Interrupted { t, signal } => println!("  interrupted by signal {signal} at t = {t:.4} s; trace up to there kept, marked incomplete"),
+    }
+    if let Some(p) = rrd {
+        println!("  recording: {} (open with `rerun {}`)", p.display(), p.display());
+    }
+    if let Some(p) = csv {
+        println!("  csv trace: {}", p.display());
+    }
+    if let Some(p) = summary {
+        println!("  summary:   {}", p.display());
+    }
+}

@@ -3,4 +3,10 @@
 //! Layout: `scenario` (files → validated config), `sense` (MuJoCo contacts → aRNS input),
 //! `run` (the control loop), `record` (sinks: CSV, summary JSON, Rerun `.rrd`).
 
+pub mod catalog;
 pub mod record;
+pub mod run;
+pub mod scenario;
+pub mod script;
+pub mod sense;
+pub mod thermal;

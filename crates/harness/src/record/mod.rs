@@ -90,3 +90,5 @@ pub trait Recorder {
     /// interruption): the sink must still leave a valid file, marked incomplete.
     fn finish(&mut self, complete: bool) -> std::io::Result<()>;
 }
+
+pub mod csv;

@@ -1,0 +1,89 @@
+//! CSV trace: one row per control step, streamed (memory flat in run length).
+//!
+//! Columns: `t,depth_m,stress_pa,force_n,t_ac,p_sigma,r_delta,r_eff,r_v,xi,pain_class,
+//! thermal_class,saturated`, then per joint i (1-based) `q_i,qd_i,kd_i,tauff_i,tau_i`.
+//! Floats are written in Rust's shortest round-trip form, so a value read back is the same
+//! f64 bit for bit. The file is written as `PATH.partial` and renamed to `PATH` when the run
+//! completes; a run that ends early leaves `PATH.incomplete` instead, so a truncated trace
+//! never carries the requested name.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::{Event, Recorder, StepRecord};
+
+/// Streaming CSV recorder.
+#[derive(Debug)]
+pub struct CsvRecorder {
+    out: Option<BufWriter<File>>,
+    final_path: PathBuf,
+    partial_path: PathBuf,
+    line: String,
+}
+
+/// `PATH` with `suffix` appended to its file name.
+pub fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(suffix);
+    PathBuf::from(s)
+}
+
+impl CsvRecorder {
+    /// Create `PATH.partial` and write the header for `n_joints` joints.
+    pub fn create(path: &Path, n_joints: usize) -> std::io::Result<Self> {
+        let partial_path = with_suffix(path, ".partial");
+        let mut out = BufWriter::with_capacity(1 << 16, File::create(&partial_path)?);
+        let mut header = String::from(
+            "t,depth_m,stress_pa,force_n,t_ac,p_sigma,r_delta,r_eff,r_v,xi,pain_class,thermal_class,saturated",
+        );
+        for i in 1..=n_joints {
+            use std::fmt::Write as _;
+            let _ = write!(header, ",q_{i},qd_{i},kd_{i},tauff_{i},tau_{i}");
+        }
+        header.push('\n');
+        out.write_all(header.as_bytes())?;
+        Ok(Self { out: Some(out), final_path: path.to_path_buf(), partial_path, line: String::with_capacity(1024) })
+    }
+
+    /// Where the finished file is (or will be).
+    pub fn final_path(&self) -> &Path {
+        &self.final_path
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        let Some(out) = self.out.as_mut() else { return Ok(()) };
+        let l = &mut self.line;
+        l.clear();
+        let _ = write!(
+            l,
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{}",
+            r.t_s, r.depth_m, r.stress_pa, r.force_n, r.t_ac, r.p_sigma, r.r_delta, r.r_eff, r.r_v, r.xi, r.pain_class,
+            r.thermal_class, r.saturated
+        );
+        for i in 0..r.q.len() {
+            let _ = write!(l, ",{:?},{:?},{:?},{:?},{:?}", r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]);
+        }
+        l.push('\n');
+        out.write_all(l.as_bytes())
+    }
+
+    fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn finish(&mut self, complete: bool) -> std::io::Result<()> {
+        let Some(mut out) = self.out.take() else { return Ok(()) };
+        out.flush()?;
+        out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        let target = if complete { self.final_path.clone() } else { with_suffix(&self.final_path, ".incomplete") };
+        std::fs::rename(&self.partial_path, &target)?;
+        if !complete {
+            self.final_path = target;
+        }
+        Ok(())
+    }
+}

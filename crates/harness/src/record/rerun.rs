@@ -1,0 +1,708 @@
+//! [`RerunRecorder`]: writes a run as a Rerun 0.36 `.rrd` file, with a blueprint, so that a
+//! user opens it with `rerun file.rrd` and sees the robot, the signals and the pain lanes.
+//!
+//! # What a recording holds
+//! Application id [`APPLICATION_ID`]; recording id `<scenario>-<fnv1a64(resolved JSON)>`
+//! (deterministic). Timelines `sim_time` (duration, simulated seconds) and `step` (sequence);
+//! no wall-clock `log_time`.
+//!
+//! | entity | archetype | rate |
+//! |---|---|---|
+//! | `world` | `ViewCoordinates::RIGHT_HAND_Z_UP` | static |
+//! | `world/bodies/<body>/<geom>` | geom primitive + its in-body `Transform3D` | static |
+//! | `world/bodies/<body>` | `Transform3D` (world pose from `xpos`, `xquat`) | `pose_rate_hz` |
+//! | `world/contact/point` | `Points3D` contact point | `pose_rate_hz` while in contact, emptied when it ends |
+//! | `world/contact/force` | `Arrows3D`, [`FORCE_ARROW_M_PER_N`] m per N | as the point |
+//! | `signals/spikes/{p_sigma,r_delta,r_eff,r_v,xi}` | `Scalars` | every control step |
+//! | `signals/contact/{depth_m,force_n,stress_pa}`, `signals/thermal/t_ac` | `Scalars` | every step |
+//! | `signals/joints/{q,q_d}/<joint>`, `signals/stiffness/k_d/<joint>` | `Scalars` | every step |
+//! | `signals/torque/{tau_ff,tau}/<joint>`, `signals/safety/saturated` | `Scalars` | every step |
+//! | `signals/pain/class`, `signals/pain/thermal_class` | `Scalars` (1..=4, 1..=2) | every step |
+//! | `pain/mechanical`, `pain/thermal` | `StateChange` ("I".."IV") + static `StateConfiguration` | on change |
+//! | `events` | `TextLog` (transitions "mechanical pain II → III", notes, warnings) | per event |
+//! | `__properties/arns` | scenario name and resolved JSON, versions, time step, joints | static |
+//! | `__properties/run` | `complete: bool` (false until [`Recorder::finish`]`(true)`) | static |
+//!
+//! Every scalar series has a static `SeriesLines` (name, colour). Per-step data is buffered in
+//! preallocated vectors and sent with `send_columns` every [`BATCH_STEPS`] steps (and in
+//! `finish`), so memory is flat in run length and the per-step path does not allocate.
+//!
+//! [`readback`] decodes a file again (tests, and comparing a run's `.rrd` with its CSV).
+
+use std::path::Path;
+
+use ::rerun::{
+    components::InterpolationMode, AnyValues, Arrows3D, Color, EntityPath, EntityPathPart,
+    Points3D, RecordingStream, RecordingStreamBuilder, RecordingStreamError, Scalars,
+    SerializationError, SeriesLines, StateChange, StateConfiguration, TextLog, TimeColumn,
+    Transform3D, ViewCoordinates,
+};
+
+use super::{Channel, Event, EventKind, Recorder, StepRecord};
+
+mod from_model;
+mod layout;
+pub mod readback;
+mod scene;
+
+pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
+
+/// Application id of every aRNS-sim recording (the blueprint is stored under it too).
+pub const APPLICATION_ID: &str = "arns-sim";
+/// Steps buffered before one `send_columns` per series.
+pub const BATCH_STEPS: usize = 1000;
+/// Contact-force arrow length per newton of force, metres (1 cm per N).
+pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
+
+pub const TIMELINE_SIM_TIME: &str = "sim_time";
+pub const TIMELINE_STEP: &str = "step";
+pub const ENTITY_PAIN_CLASS: &str = "signals/pain/class";
+pub const ENTITY_THERMAL_CLASS: &str = "signals/pain/thermal_class";
+pub const ENTITY_PAIN_LANE: &str = "pain/mechanical";
+pub const ENTITY_THERMAL_LANE: &str = "pain/thermal";
+pub const ENTITY_EVENTS: &str = "events";
+pub const ENTITY_CONTACT_POINT: &str = "world/contact/point";
+pub const ENTITY_CONTACT_FORCE: &str = "world/contact/force";
+/// Property entity (under `__properties`) with the scenario and versions.
+pub const PROPERTY_META: &str = "arns";
+/// Property entity (under `__properties`) with `complete`.
+pub const PROPERTY_RUN: &str = "run";
+
+/// Descriptive data about the run, stored as recording properties.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordingMeta {
+    pub scenario_name: String,
+    /// The resolved scenario, as JSON.
+    pub scenario_json: String,
+    pub program_version: String,
+    pub mujoco_version: String,
+    /// Control time step T_s, seconds.
+    pub timestep_s: f64,
+    /// One name per joint, in the order of `StepRecord::q` etc.
+    pub joint_names: Vec<String>,
+}
+
+/// Why a recording could not be created or written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RecordError {
+    /// The Rerun SDK refused to create or write the stream (e.g. the file cannot be created).
+    #[error("rerun stream: {0}")]
+    Stream(#[from] RecordingStreamError),
+    /// Data could not be serialised to Arrow.
+    #[error("rerun serialisation: {0}")]
+    Serialization(#[from] SerializationError),
+    /// An argument is out of range (`what` says which).
+    #[error("invalid recorder setting: {what}")]
+    Invalid { what: String },
+    /// The recorder was already finished.
+    #[error("recorder already finished")]
+    Finished,
+    /// The input slices are shorter than the scene or the joint list needs.
+    #[error("step record too short: {what}")]
+    ShortRecord { what: String },
+}
+
+impl From<RecordError> for std::io::Error {
+    fn from(err: RecordError) -> Self {
+        let kind = match err {
+            RecordError::ShortRecord { .. } | RecordError::Invalid { .. } => {
+                std::io::ErrorKind::InvalidInput
+            }
+            _ => std::io::ErrorKind::Other,
+        };
+        std::io::Error::new(kind, err)
+    }
+}
+
+/// Roman numeral labels of the pain classes (index = class; 0 unused).
+const ROMAN: [&str; 5] = ["0", "I", "II", "III", "IV"];
+
+fn class_label(class: u8) -> &'static str {
+    ROMAN.get(usize::from(class)).copied().unwrap_or("?")
+}
+
+/// FNV-1a, 64 bit: a hash that is stable across Rust versions and platforms.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The deterministic recording id: `<scenario name>-<fnv1a64 of the resolved JSON, hex>`.
+pub fn recording_id_for(meta: &RecordingMeta) -> String {
+    let name: String = meta
+        .scenario_name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .collect();
+    format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
+}
+
+/// A palette of distinguishable colours (Tableau 10).
+const PALETTE: [u32; 10] = [
+    0x4E79A7FF, 0xF28E2BFF, 0xE15759FF, 0x76B7B2FF, 0x59A14FFF, 0xEDC948FF, 0xB07AA1FF,
+    0xFF9DA7FF, 0x9C755FFF, 0xBAB0ACFF,
+];
+
+fn palette(i: usize) -> Color {
+    Color::from_u32(PALETTE[i % PALETTE.len()])
+}
+
+/// Which field of a [`StepRecord`] a scalar series takes.
+#[derive(Debug, Clone, Copy)]
+enum Field {
+    PSigma,
+    RDelta,
+    REff,
+    RV,
+    Xi,
+    Depth,
+    Force,
+    Stress,
+    TAc,
+    Q(usize),
+    QD(usize),
+    KD(usize),
+    TauFf(usize),
+    Tau(usize),
+    Saturated,
+    PainClass,
+    ThermalClass,
+}
+
+impl Field {
+    fn get(self, r: &StepRecord<'_>) -> f64 {
+        let at = |s: &[f64], j: usize| s.get(j).copied().unwrap_or(f64::NAN);
+        match self {
+            Field::PSigma => r.p_sigma,
+            Field::RDelta => r.r_delta,
+            Field::REff => r.r_eff,
+            Field::RV => r.r_v,
+            Field::Xi => r.xi,
+            Field::Depth => r.depth_m,
+            Field::Force => r.force_n,
+            Field::Stress => r.stress_pa,
+            Field::TAc => r.t_ac,
+            Field::Q(j) => at(r.q, j),
+            Field::QD(j) => at(r.q_d, j),
+            Field::KD(j) => at(r.k_d, j),
+            Field::TauFf(j) => at(r.tau_ff, j),
+            Field::Tau(j) => at(r.tau, j),
+            Field::Saturated => f64::from(r.saturated),
+            Field::PainClass => f64::from(r.pain_class),
+            Field::ThermalClass => f64::from(r.thermal_class),
+        }
+    }
+}
+
+/// One scalar series: where it goes, how it looks, and its buffered values.
+#[derive(Debug)]
+struct Series {
+    path: EntityPath,
+    field: Field,
+    values: Vec<f64>,
+}
+
+fn path_of(parts: &[&str]) -> EntityPath {
+    EntityPath::new(parts.iter().map(|p| EntityPathPart::from(*p)).collect())
+}
+
+/// Buffered pose samples (all bodies share one time column).
+#[derive(Debug)]
+struct PoseBuffer {
+    steps: Vec<i64>,
+    times: Vec<f64>,
+    /// Per body in scene order.
+    translations: Vec<Vec<[f32; 3]>>,
+    quaternions: Vec<Vec<::rerun::Quaternion>>,
+}
+
+/// Buffered contact samples: each row holds 1 instance (in contact) or 0 (contact ended).
+#[derive(Debug)]
+struct ContactBuffer {
+    steps: Vec<i64>,
+    times: Vec<f64>,
+    lengths: Vec<usize>,
+    points: Vec<[f32; 3]>,
+    vectors: Vec<[f32; 3]>,
+}
+
+/// Buffered state-lane changes of one pain channel.
+#[derive(Debug)]
+struct LaneBuffer {
+    path: EntityPath,
+    last: Option<u8>,
+    steps: Vec<i64>,
+    times: Vec<f64>,
+    states: Vec<&'static str>,
+}
+
+impl LaneBuffer {
+    fn new(path: &str) -> Self {
+        Self {
+            path: EntityPath::from(path),
+            last: None,
+            steps: Vec::with_capacity(64),
+            times: Vec::with_capacity(64),
+            states: Vec::with_capacity(64),
+        }
+    }
+
+    fn push(&mut self, step: i64, t_s: f64, class: u8) {
+        if self.last != Some(class) {
+            self.last = Some(class);
+            self.steps.push(step);
+            self.times.push(t_s);
+            self.states.push(class_label(class));
+        }
+    }
+}
+
+/// Writes a run to a `.rrd` file. See the module docs for what the file holds.
+#[derive(Debug)]
+pub struct RerunRecorder {
+    /// `None` once finished.
+    stream: Option<RecordingStream>,
+    n_joints: usize,
+    /// Body ids (into `xpos`/`xquat`) and entity paths, in scene order.
+    body_ids: Vec<usize>,
+    body_paths: Vec<EntityPath>,
+    pose_rate_hz: f64,
+    /// Index of the next 1/rate boundary at which a pose is due.
+    next_pose_index: u64,
+    in_contact: bool,
+    steps: Vec<i64>,
+    times: Vec<f64>,
+    series: Vec<Series>,
+    poses: PoseBuffer,
+    contact: ContactBuffer,
+    lanes: [LaneBuffer; 2],
+}
+
+impl RerunRecorder {
+    /// Creates `path` (overwriting it) and writes the static part of the recording: properties
+    /// (`complete = false` until finished), coordinates, geometry, series styles, the blueprint.
+    pub fn create(
+        path: &Path,
+        meta: &RecordingMeta,
+        scene: &SceneGeometry,
+        pose_rate_hz: f64,
+    ) -> Result<Self, RecordError> {
+        if !(pose_rate_hz.is_finite() && pose_rate_hz > 0.0) {
+            return Err(RecordError::Invalid { what: format!("pose_rate_hz = {pose_rate_hz}") });
+        }
+        if !(meta.timestep_s.is_finite() && meta.timestep_s > 0.0) {
+            return Err(RecordError::Invalid { what: format!("timestep_s = {}", meta.timestep_s) });
+        }
+        let stream = RecordingStreamBuilder::new(APPLICATION_ID)
+            .recording_id(recording_id_for(meta))
+            .enabled(true)
+            .with_blueprint(layout::blueprint())
+            .save(path)?;
+        stream.set_log_time_enabled(false);
+        stream.set_log_tick_enabled(false);
+
+        write_properties(&stream, meta, pose_rate_hz)?;
+        stream.log_static("world", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        scene.log_static(&stream)?;
+
+        let series = make_series(&meta.joint_names);
+        for (i, s) in series.iter().enumerate() {
+            let name = s.path.last().map_or_else(String::new, |p| p.unescaped_str().to_owned());
+            let mut style = SeriesLines::new().with_names([name]).with_colors([series_color(s, i)]);
+            if matches!(s.field, Field::PainClass | Field::ThermalClass | Field::Saturated) {
+                style = style.with_interpolation_mode(InterpolationMode::StepAfter);
+            }
+            stream.log_static(s.path.clone(), &style)?;
+        }
+        log_lane_configs(&stream)?;
+        stream.log_static(
+            ENTITY_CONTACT_POINT,
+            &Points3D::update_fields()
+                .with_radii([0.004])
+                .with_colors([Color::from_rgb(230, 30, 30)]),
+        )?;
+        stream.log_static(
+            ENTITY_CONTACT_FORCE,
+            &Arrows3D::update_fields()
+                .with_radii([0.002])
+                .with_colors([Color::from_rgb(230, 30, 30)]),
+        )?;
+
+        // Capacities: everything that can accumulate between two flushes.
+        let poses_per_batch = ((BATCH_STEPS as f64 * meta.timestep_s * pose_rate_hz).ceil()
+            as usize)
+            .clamp(1, BATCH_STEPS)
+            + 1;
+        let contact_cap = poses_per_batch + 16;
+        let nb = scene.bodies.len();
+        let series = series
+            .into_iter()
+            .map(|s| Series { values: Vec::with_capacity(BATCH_STEPS), ..s })
+            .collect();
+        Ok(Self {
+            stream: Some(stream),
+            n_joints: meta.joint_names.len(),
+            body_ids: scene.bodies.iter().map(|b| b.body_id).collect(),
+            body_paths: scene.bodies.iter().map(|b| SceneGeometry::body_entity(&b.name)).collect(),
+            pose_rate_hz,
+            next_pose_index: 0,
+            in_contact: false,
+            steps: Vec::with_capacity(BATCH_STEPS),
+            times: Vec::with_capacity(BATCH_STEPS),
+            series,
+            poses: PoseBuffer {
+                steps: Vec::with_capacity(poses_per_batch),
+                times: Vec::with_capacity(poses_per_batch),
+                translations: (0..nb).map(|_| Vec::with_capacity(poses_per_batch)).collect(),
+                quaternions: (0..nb).map(|_| Vec::with_capacity(poses_per_batch)).collect(),
+            },
+            contact: ContactBuffer {
+                steps: Vec::with_capacity(contact_cap),
+                times: Vec::with_capacity(contact_cap),
+                lengths: Vec::with_capacity(contact_cap),
+                points: Vec::with_capacity(contact_cap),
+                vectors: Vec::with_capacity(contact_cap),
+            },
+            lanes: [LaneBuffer::new(ENTITY_PAIN_LANE), LaneBuffer::new(ENTITY_THERMAL_LANE)],
+        })
+    }
+
+    fn stream(&self) -> Result<&RecordingStream, RecordError> {
+        self.stream.as_ref().ok_or(RecordError::Finished)
+    }
+
+    fn push_step(&mut self, rec: &StepRecord<'_>) -> Result<(), RecordError> {
+        self.stream()?;
+        let step = i64::try_from(rec.step).unwrap_or(i64::MAX);
+        let t = rec.t_s;
+
+        self.steps.push(step);
+        self.times.push(t);
+        for s in &mut self.series {
+            s.values.push(s.field.get(rec));
+        }
+        self.lanes[0].push(step, t, rec.pain_class);
+        self.lanes[1].push(step, t, rec.thermal_class);
+
+        // A pose when simulated time reaches the next 1/rate boundary (not every step).
+        const EPS: f64 = 1e-9;
+        let pose_due = t * self.pose_rate_hz + EPS >= self.next_pose_index as f64;
+        if pose_due {
+            self.next_pose_index = (t * self.pose_rate_hz + EPS).floor() as u64 + 1;
+            self.push_pose(rec, step)?;
+        }
+
+        match rec.contact {
+            Some(c) if pose_due || !self.in_contact => {
+                let b = &mut self.contact;
+                b.steps.push(step);
+                b.times.push(t);
+                b.lengths.push(1);
+                b.points.push(scene::to_f32(c.point_in_world));
+                b.vectors.push(scene::to_f32(c.force_in_world.map(|f| f * FORCE_ARROW_M_PER_N)));
+            }
+            None if self.in_contact => {
+                let b = &mut self.contact;
+                b.steps.push(step);
+                b.times.push(t);
+                b.lengths.push(0);
+            }
+            _ => {}
+        }
+        self.in_contact = rec.contact.is_some();
+
+        let full = self.steps.len() >= BATCH_STEPS
+            || self.poses.steps.len() == self.poses.steps.capacity()
+            || self.contact.steps.len() == self.contact.steps.capacity()
+            || self.lanes.iter().any(|l| l.steps.len() == l.steps.capacity());
+        if full {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn push_pose(&mut self, rec: &StepRecord<'_>, step: i64) -> Result<(), RecordError> {
+        let needed = self.body_ids.iter().map(|&b| b + 1).max().unwrap_or(0);
+        if rec.xpos.len() < 3 * needed || rec.xquat.len() < 4 * needed {
+            return Err(RecordError::ShortRecord {
+                what: format!(
+                    "xpos has {} and xquat {} values, the scene needs {} bodies",
+                    rec.xpos.len(),
+                    rec.xquat.len(),
+                    needed
+                ),
+            });
+        }
+        self.poses.steps.push(step);
+        self.poses.times.push(rec.t_s);
+        for (i, &b) in self.body_ids.iter().enumerate() {
+            let p = &rec.xpos[3 * b..3 * b + 3];
+            let q = &rec.xquat[4 * b..4 * b + 4];
+            self.poses.translations[i].push([p[0] as f32, p[1] as f32, p[2] as f32]);
+            self.poses.quaternions[i].push(scene::quaternion_from_wxyz([q[0], q[1], q[2], q[3]]));
+        }
+        Ok(())
+    }
+
+    /// Sends every buffer with `send_columns` and empties it (keeping its capacity).
+    fn flush(&mut self) -> Result<(), RecordError> {
+        let stream = self.stream.as_ref().ok_or(RecordError::Finished)?;
+        let index = |steps: &[i64], times: &[f64]| {
+            [
+                TimeColumn::new_sequence(TIMELINE_STEP, steps.iter().copied()),
+                TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, times.iter().copied()),
+            ]
+        };
+
+        if !self.steps.is_empty() {
+            let cols = index(&self.steps, &self.times);
+            for s in &mut self.series {
+                stream.send_columns(
+                    s.path.clone(),
+                    cols.clone(),
+                    Scalars::new(s.values.iter().copied()).columns_of_unit_batches()?,
+                )?;
+                s.values.clear();
+            }
+            self.steps.clear();
+            self.times.clear();
+        }
+
+        if !self.poses.steps.is_empty() {
+            let cols = index(&self.poses.steps, &self.poses.times);
+            for (i, path) in self.body_paths.iter().enumerate() {
+                let tr = &mut self.poses.translations[i];
+                let qs = &mut self.poses.quaternions[i];
+                stream.send_columns(
+                    path.clone(),
+                    cols.clone(),
+                    Transform3D::update_fields()
+                        .with_many_translation(tr.iter().copied())
+                        .with_many_quaternion(qs.iter().copied())
+                        .columns_of_unit_batches()?,
+                )?;
+                tr.clear();
+                qs.clear();
+            }
+            self.poses.steps.clear();
+            self.poses.times.clear();
+        }
+
+        let c = &mut self.contact;
+        if !c.steps.is_empty() {
+            let cols = index(&c.steps, &c.times);
+            stream.send_columns(
+                ENTITY_CONTACT_POINT,
+                cols.clone(),
+                Points3D::update_fields()
+                    .with_positions(c.points.iter().copied())
+                    .columns(c.lengths.iter().copied())?,
+            )?;
+            stream.send_columns(
+                ENTITY_CONTACT_FORCE,
+                cols,
+                Arrows3D::update_fields()
+                    .with_vectors(c.vectors.iter().copied())
+                    .with_origins(c.points.iter().copied())
+                    .columns(c.lengths.iter().copied())?,
+            )?;
+            c.steps.clear();
+            c.times.clear();
+            c.lengths.clear();
+            c.points.clear();
+            c.vectors.clear();
+        }
+
+        for lane in &mut self.lanes {
+            if lane.steps.is_empty() {
+                continue;
+            }
+            stream.send_columns(
+                lane.path.clone(),
+                index(&lane.steps, &lane.times),
+                StateChange::new()
+                    .with_state(lane.states.iter().copied())
+                    .columns_of_unit_batches()?,
+            )?;
+            lane.steps.clear();
+            lane.times.clear();
+            lane.states.clear();
+        }
+        Ok(())
+    }
+
+    fn log_event(&mut self, ev: &Event) -> Result<(), RecordError> {
+        let stream = self.stream()?;
+        let (text, level) = event_text_and_level(&ev.kind);
+        stream.set_time_sequence(TIMELINE_STEP, i64::try_from(ev.step).unwrap_or(i64::MAX));
+        stream.set_duration_secs(TIMELINE_SIM_TIME, ev.t_s);
+        stream.log(ENTITY_EVENTS, &TextLog::new(text).with_level(level))?;
+        Ok(())
+    }
+
+    fn close(&mut self, complete: bool) -> Result<(), RecordError> {
+        if self.stream.is_none() {
+            return Ok(());
+        }
+        let flushed = self.flush();
+        let stream = self.stream.take().ok_or(RecordError::Finished)?;
+        let marked = stream
+            .send_property(PROPERTY_RUN, &run_property(complete && flushed.is_ok()))
+            .map_err(RecordError::from);
+        let written = stream.flush_blocking().map_err(|e| RecordError::Invalid {
+            what: format!("flushing the file sink failed: {e}"),
+        });
+        // Dropping the last handle shuts the pipeline down and writes the footer.
+        drop(stream);
+        flushed.and(marked).and(written)
+    }
+}
+
+/// The text and level of an event's log line.
+///
+/// Transitions read "mechanical pain II → III" / "thermal pain I → II", at level INFO when the
+/// class falls or reaches at most II, WARN for III, ERROR for IV.
+pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
+    use ::rerun::TextLogLevel;
+    match kind {
+        EventKind::Transition { channel, from, to } => {
+            let name = match channel {
+                Channel::Mechanical => "mechanical",
+                Channel::Thermal => "thermal",
+            };
+            let level = match (channel, to) {
+                _ if to <= from => TextLogLevel::INFO,
+                (Channel::Mechanical, 4..) => TextLogLevel::ERROR,
+                (Channel::Mechanical, 3) | (Channel::Thermal, 2..) => TextLogLevel::WARN,
+                _ => TextLogLevel::INFO,
+            };
+            (format!("{name} pain {} → {}", class_label(*from), class_label(*to)), level)
+        }
+        EventKind::Note(s) => (s.clone(), TextLogLevel::INFO),
+        EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),
+    }
+}
+
+fn make_series(joints: &[String]) -> Vec<Series> {
+    let mut v = Vec::new();
+    let mut add = |parts: &[&str], field| {
+        v.push(Series { path: path_of(parts), field, values: Vec::new() });
+    };
+    add(&["signals", "spikes", "p_sigma"], Field::PSigma);
+    add(&["signals", "spikes", "r_delta"], Field::RDelta);
+    add(&["signals", "spikes", "r_eff"], Field::REff);
+    add(&["signals", "spikes", "r_v"], Field::RV);
+    add(&["signals", "spikes", "xi"], Field::Xi);
+    add(&["signals", "contact", "depth_m"], Field::Depth);
+    add(&["signals", "contact", "force_n"], Field::Force);
+    add(&["signals", "contact", "stress_pa"], Field::Stress);
+    add(&["signals", "thermal", "t_ac"], Field::TAc);
+    for (j, name) in joints.iter().enumerate() {
+        add(&["signals", "joints", "q", name], Field::Q(j));
+    }
+    for (j, name) in joints.iter().enumerate() {
+        add(&["signals", "joints", "q_d", name], Field::QD(j));
+    }
+    for (j, name) in joints.iter().enumerate() {
+        add(&["signals", "stiffness", "k_d", name], Field::KD(j));
+    }
+    for (j, name) in joints.iter().enumerate() {
+        add(&["signals", "torque", "tau_ff", name], Field::TauFf(j));
+    }
+    for (j, name) in joints.iter().enumerate() {
+        add(&["signals", "torque", "tau", name], Field::Tau(j));
+    }
+    add(&["signals", "safety", "saturated"], Field::Saturated);
+    add(&["signals", "pain", "class"], Field::PainClass);
+    add(&["signals", "pain", "thermal_class"], Field::ThermalClass);
+    v
+}
+
+/// Series name shown in the legend: joint series are prefixed with what they are (q, q_d, …).
+fn series_color(s: &Series, i: usize) -> Color {
+    match s.field {
+        // Same joint, same colour across the q / q_d / K_d / τ plots.
+        Field::Q(j) | Field::QD(j) | Field::KD(j) | Field::TauFf(j) | Field::Tau(j) => palette(j),
+        Field::PainClass => Color::from_rgb(214, 39, 40),
+        Field::ThermalClass => Color::from_rgb(255, 127, 14),
+        _ => palette(i),
+    }
+}
+
+fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
+    // Green → yellow → orange → red.
+    stream.log_static(
+        ENTITY_PAIN_LANE,
+        &StateConfiguration::new()
+            .with_values(["I", "II", "III", "IV"])
+            .with_labels(["I", "II", "III", "IV"])
+            .with_colors([0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF]),
+    )?;
+    stream.log_static(
+        ENTITY_THERMAL_LANE,
+        &StateConfiguration::new()
+            .with_values(["I", "II"])
+            .with_labels(["I", "II"])
+            .with_colors([0x59A14FFFu32, 0xE15759FF]),
+    )?;
+    Ok(())
+}
+
+fn write_properties(
+    stream: &RecordingStream,
+    meta: &RecordingMeta,
+    pose_rate_hz: f64,
+) -> Result<(), RecordError> {
+    use ::rerun::components::{Scalar, Text};
+    stream.send_recording_name(meta.scenario_name.clone())?;
+    stream.send_property(
+        PROPERTY_META,
+        &AnyValues::default()
+            .with_component::<Text>("scenario_name", [meta.scenario_name.as_str()])
+            .with_component::<Text>("scenario_json", [meta.scenario_json.as_str()])
+            .with_component::<Text>("program_version", [meta.program_version.as_str()])
+            .with_component::<Text>("mujoco_version", [meta.mujoco_version.as_str()])
+            .with_component::<Scalar>("timestep_s", [meta.timestep_s])
+            .with_component::<Scalar>("pose_rate_hz", [pose_rate_hz])
+            .with_component::<Scalar>("force_arrow_m_per_n", [FORCE_ARROW_M_PER_N])
+            .with_component::<Text>(
+                "joint_names",
+                meta.joint_names.iter().map(String::as_str),
+            ),
+    )?;
+    stream.send_property(PROPERTY_RUN, &run_property(false))?;
+    Ok(())
+}
+
+fn run_property(complete: bool) -> AnyValues {
+    use ::rerun::external::arrow::array::BooleanArray;
+    AnyValues::default()
+        .with_component_from_data("complete", std::sync::Arc::new(BooleanArray::from(vec![complete])))
+}
+
+impl Recorder for RerunRecorder {
+    fn record_step(&mut self, rec: &StepRecord<'_>) -> std::io::Result<()> {
+        self.push_step(rec).map_err(Into::into)
+    }
+
+    fn record_event(&mut self, ev: &Event) -> std::io::Result<()> {
+        self.log_event(ev).map_err(Into::into)
+    }
+
+    fn finish(&mut self, complete: bool) -> std::io::Result<()> {
+        self.close(complete).map_err(Into::into)
+    }
+}
+
+impl Drop for RerunRecorder {
+    /// A recorder dropped without `finish` still leaves a valid file, marked incomplete.
+    fn drop(&mut self) {
+        // Errors cannot be reported from drop; `finish` is where they surface.
+        let _ = self.close(false);
+    }
+}
+
+#[doc(hidden)]
+pub fn __n_joints(r: &RerunRecorder) -> usize {
+    r.n_joints
+}

@@ -1,0 +1,45 @@
+//! The blueprint sent with every recording, so the first view needs no arranging.
+
+use ::rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial3DView, StateTimelineView, TextLogView, TimePanel,
+    TimeSeriesView, Vertical,
+};
+
+use super::{ENTITY_EVENTS, TIMELINE_SIM_TIME};
+
+/// 3D view on the left; on the right, stacked: spiking state, contact, pain lanes, joints q/q_d,
+/// stiffness, torques, and at the bottom the event log beside thermal/safety/pain-class scalars.
+pub(super) fn blueprint() -> Blueprint {
+    let ts = |name: &str, origin: &str| -> ContainerLike {
+        TimeSeriesView::new(name).with_origin(origin).into()
+    };
+    let right = Vertical::new([
+        ts("Spiking state", "signals/spikes"),
+        ts("Contact (depth m, force N, stress Pa)", "signals/contact"),
+        StateTimelineView::new("Pain classes").with_origin("pain").into(),
+        ts("Joints q / q_d (rad)", "signals/joints"),
+        ts("Stiffness K_d", "signals/stiffness"),
+        ts("Torques τ_ff / τ (N·m)", "signals/torque"),
+        Horizontal::new([
+            TextLogView::new("Events").with_origin(ENTITY_EVENTS).into(),
+            TimeSeriesView::new("Thermal, safety, pain class")
+                .with_contents([
+                    "+ signals/thermal/**",
+                    "+ signals/safety/**",
+                    "+ signals/pain/**",
+                ])
+                .into(),
+        ])
+        .into(),
+    ])
+    .with_row_shares([1.0, 1.0, 0.6, 1.0, 1.0, 1.0, 1.0]);
+    let root = Horizontal::new([
+        Spatial3DView::new("Robot").with_origin("world").into(),
+        right.into(),
+    ])
+    .with_column_shares([0.45, 0.55]);
+    Blueprint::new(root)
+        .with_auto_views(false)
+        .with_auto_layout(false)
+        .with_time_panel(TimePanel::new().with_timeline(TIMELINE_SIM_TIME))
+}

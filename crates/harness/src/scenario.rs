@@ -1,0 +1,345 @@
+//! Scenario files: JSON → validated [`Scenario`].
+//!
+//! A scenario names its model, duration, time step, robot wiring, aRNS configuration and
+//! scripted events. Unknown fields are errors; every value is validated and errors name the
+//! file, the JSON path, the value and what was expected.
+
+use std::path::{Path, PathBuf};
+
+use arns_core::ArnsConfig;
+use serde::{Deserialize, Serialize};
+
+/// A scenario as written in `scenarios/*.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (also the default trace file stem).
+    pub name: String,
+    /// One line shown by `arns list`.
+    pub description: String,
+    /// MJCF model: an embedded model name (`scene_touch.xml`, `one_dof.xml`) or a path
+    /// relative to the scenario file.
+    pub model: String,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// Simulation and control time step T_s, s (the aRNS runs once per physics step).
+    pub timestep_s: f64,
+    /// Which joints/actuators the controller drives and which geoms are the tissue.
+    pub robot: RobotSpec,
+    /// The reflex controller in the loop.
+    #[serde(default)]
+    pub controller: ControllerKind,
+    /// The artificial Robot Nervous System configuration (tissue, spiking, thresholds,
+    /// per-class gains, limits).
+    pub arns: ArnsConfig,
+    /// The simulated BioTac-like thermal sensor.
+    #[serde(default)]
+    pub thermal_sensor: ThermalSensorConfig,
+    /// Scripted events, applied between steps at the first step with t ≥ `at_s`.
+    #[serde(default)]
+    pub events: Vec<ScenarioEvent>,
+}
+
+/// Which controller closes the loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// The pain-based impedance controller of the paper (Eq. (15)).
+    #[default]
+    Arns,
+}
+
+/// Robot wiring in the model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Joint names, in controller order (n = length).
+    pub joints: Vec<String>,
+    /// Motor actuator names driving those joints, same order (torque/force = ctrl).
+    pub actuators: Vec<String>,
+    /// Keyframe that sets the initial state and the task pose q_d(0).
+    #[serde(default)]
+    pub keyframe: Option<String>,
+    /// Geoms that carry the nervous robot-tissue.
+    pub tissue_geoms: Vec<String>,
+    /// Object radius r_c used when the touching geom has no natural radius (boxes, planes), m.
+    #[serde(default = "default_object_radius")]
+    pub default_object_radius_m: f64,
+}
+
+fn default_object_radius() -> f64 {
+    0.1
+}
+
+/// First-order BioTac-like thermal model (see [`crate::thermal`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ThermalSensorConfig {
+    /// T_AC with no heat flux, counts.
+    pub baseline_counts: f64,
+    /// T_AC change per kelvin of (object − skin) temperature difference in contact, counts/K.
+    pub gain_counts_per_k: f64,
+    /// Time constant of the T_AC response, s.
+    pub time_constant_s: f64,
+    /// Temperature of the (self-heated) sensor skin, °C.
+    pub skin_celsius: f64,
+    /// Temperature of objects that were not given one, °C.
+    pub ambient_celsius: f64,
+}
+
+impl Default for ThermalSensorConfig {
+    fn default() -> Self {
+        Self {
+            baseline_counts: 1700.0,
+            gain_counts_per_k: 5.0,
+            time_constant_s: 0.1,
+            skin_celsius: 35.0,
+            ambient_celsius: 25.0,
+        }
+    }
+}
+
+/// A scripted event.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioEvent {
+    /// When the event starts, s (0 ≤ at_s ≤ duration_s).
+    pub at_s: f64,
+    /// What happens.
+    pub action: Action,
+}
+
+/// Scripted actions on the simulation (they never reach into the nervous system, except
+/// `Reset`, which is the human reset of Sec. II-D).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Action {
+    /// Move a mocap body smoothly (cosine profile) to a world position.
+    MoveMocap {
+        /// Mocap body name.
+        body: String,
+        /// Target position in world coordinates, m.
+        to_m: [f64; 3],
+        /// Travel time, s (0 = jump).
+        duration_s: f64,
+    },
+    /// A press: move a mocap body to `to_m`, hold, and move back to where it started.
+    Press {
+        body: String,
+        to_m: [f64; 3],
+        approach_s: f64,
+        hold_s: f64,
+        release_s: f64,
+    },
+    /// Set a joint's velocity (launches an object), rad/s or m/s.
+    SetJointVelocity { joint: String, velocity: f64 },
+    /// Give a body a temperature, °C (read by the thermal sensor while it touches the tissue).
+    SetTemperature { body: String, celsius: f64 },
+    /// Human reset of the nervous system (leaves latched class IV).
+    Reset,
+    /// A note that appears in the event log.
+    Note { text: String },
+}
+
+impl Action {
+    /// Short label for the event log.
+    pub fn label(&self) -> String {
+        match self {
+            Action::MoveMocap { body, .. } => format!("{body} moves"),
+            Action::Press { body, .. } => format!("{body} press starts"),
+            Action::SetJointVelocity { joint, velocity } => format!("{joint} launched at {velocity}"),
+            Action::SetTemperature { body, celsius } => format!("{body} at {celsius} °C"),
+            Action::Reset => "human reset".to_owned(),
+            Action::Note { text } => text.clone(),
+        }
+    }
+}
+
+/// A bad scenario: the file, the JSON path and what is wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {}{message}", if path.is_empty() { String::new() } else { format!("at `{path}`: ") })]
+pub struct ScenarioError {
+    /// The scenario file (or the embedded name).
+    pub file: String,
+    /// JSON path of the offending value (`arns.tissue.layers[1].thickness_m`), empty if none.
+    pub path: String,
+    /// What is wrong: the value and what was expected.
+    pub message: String,
+}
+
+impl ScenarioError {
+    pub(crate) fn new(file: &str, path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { file: file.to_owned(), path: path.into(), message: message.into() }
+    }
+}
+
+/// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are
+/// checked here; model-dependent checks happen in [`crate::run::Prepared::new`].
+pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        ScenarioError::new(
+            origin,
+            "",
+            format!("invalid JSON at line {}, column {}: {e}", e.line(), e.column()),
+        )
+    })?;
+    from_value(value, origin)
+}
+
+/// Deserialize an already-parsed JSON value (used by `sweep` after applying `--set`).
+pub fn from_value(value: serde_json::Value, origin: &str) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario = serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let path = if path == "." { String::new() } else { path };
+        ScenarioError::new(origin, path, e.into_inner().to_string())
+    })?;
+    scenario.validate_static(origin)?;
+    Ok(scenario)
+}
+
+fn positive_finite(file: &str, path: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::new(file, path, format!("{v} is not a positive finite number")))
+    }
+}
+
+fn non_negative_finite(file: &str, path: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::new(file, path, format!("{v} is not a finite number ≥ 0")))
+    }
+}
+
+fn finite(file: &str, path: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ScenarioError::new(file, path, format!("{v} is not finite")))
+    }
+}
+
+impl Scenario {
+    /// Checks that need no model.
+    fn validate_static(&self, file: &str) -> Result<(), ScenarioError> {
+        if self.name.trim().is_empty() {
+            return Err(ScenarioError::new(file, "name", "must not be empty"));
+        }
+        positive_finite(file, "duration_s", self.duration_s)?;
+        positive_finite(file, "timestep_s", self.timestep_s)?;
+        if self.timestep_s > self.duration_s {
+            return Err(ScenarioError::new(
+                file,
+                "timestep_s",
+                format!("{} s is longer than duration_s = {} s", self.timestep_s, self.duration_s),
+            ));
+        }
+        let steps = self.duration_s / self.timestep_s;
+        if steps > 1e9 {
+            return Err(ScenarioError::new(
+                file,
+                "timestep_s",
+                format!("{steps:.3e} steps (duration_s / timestep_s) is more than the 1e9 allowed"),
+            ));
+        }
+        let r = &self.robot;
+        if r.joints.is_empty() {
+            return Err(ScenarioError::new(file, "robot.joints", "must name at least one joint"));
+        }
+        if r.actuators.len() != r.joints.len() {
+            return Err(ScenarioError::new(
+                file,
+                "robot.actuators",
+                format!("has {} entries, expected one per joint ({})", r.actuators.len(), r.joints.len()),
+            ));
+        }
+        if r.tissue_geoms.is_empty() {
+            return Err(ScenarioError::new(file, "robot.tissue_geoms", "must name at least one geom"));
+        }
+        positive_finite(file, "robot.default_object_radius_m", r.default_object_radius_m)?;
+        let t = &self.thermal_sensor;
+        finite(file, "thermal_sensor.baseline_counts", t.baseline_counts)?;
+        finite(file, "thermal_sensor.gain_counts_per_k", t.gain_counts_per_k)?;
+        positive_finite(file, "thermal_sensor.time_constant_s", t.time_constant_s)?;
+        finite(file, "thermal_sensor.skin_celsius", t.skin_celsius)?;
+        finite(file, "thermal_sensor.ambient_celsius", t.ambient_celsius)?;
+        for (i, ev) in self.events.iter().enumerate() {
+            let at = format!("events[{i}].at_s");
+            non_negative_finite(file, &at, ev.at_s)?;
+            if ev.at_s > self.duration_s {
+                return Err(ScenarioError::new(
+                    file,
+                    at,
+                    format!("{} s is beyond duration_s = {} s", ev.at_s, self.duration_s),
+                ));
+            }
+            let p = |f: &str| format!("events[{i}].action.{f}");
+            match &ev.action {
+                Action::MoveMocap { to_m, duration_s, .. } => {
+                    for (j, v) in to_m.iter().enumerate() {
+                        finite(file, &format!("{}[{j}]", p("move_mocap.to_m")), *v)?;
+                    }
+                    non_negative_finite(file, &p("move_mocap.duration_s"), *duration_s)?;
+                }
+                Action::Press { to_m, approach_s, hold_s, release_s, .. } => {
+                    for (j, v) in to_m.iter().enumerate() {
+                        finite(file, &format!("{}[{j}]", p("press.to_m")), *v)?;
+                    }
+                    non_negative_finite(file, &p("press.approach_s"), *approach_s)?;
+                    non_negative_finite(file, &p("press.hold_s"), *hold_s)?;
+                    non_negative_finite(file, &p("press.release_s"), *release_s)?;
+                }
+                Action::SetJointVelocity { velocity, .. } => {
+                    finite(file, &p("set_joint_velocity.velocity"), *velocity)?;
+                }
+                Action::SetTemperature { celsius, .. } => {
+                    finite(file, &p("set_temperature.celsius"), *celsius)?;
+                    if *celsius < -273.15 {
+                        return Err(ScenarioError::new(
+                            file,
+                            p("set_temperature.celsius"),
+                            format!("{celsius} °C is below absolute zero"),
+                        ));
+                    }
+                }
+                Action::Reset | Action::Note { .. } => {}
+            }
+        }
+        self.arns.validate(r.joints.len()).map_err(|e| ScenarioError::new(file, "", format!("arns.{e}")))?;
+        Ok(())
+    }
+
+    /// Number of control steps: round(duration_s / timestep_s).
+    pub fn steps(&self) -> u64 {
+        (self.duration_s / self.timestep_s).round() as u64
+    }
+}
+
+/// Where a scenario came from.
+#[derive(Debug, Clone)]
+pub enum Origin {
+    /// Embedded in the binary under this name.
+    Embedded(String),
+    /// A file on disk.
+    File(PathBuf),
+}
+
+impl Origin {
+    /// The name used in error messages.
+    pub fn display_name(&self) -> String {
+        match self {
+            Origin::Embedded(n) => format!("{n} (embedded scenario)"),
+            Origin::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// Directory against which a relative model path resolves.
+    pub fn base_dir(&self) -> Option<&Path> {
+        match self {
+            Origin::Embedded(_) => None,
+            Origin::File(p) => p.parent(),
+        }
+    }
+}

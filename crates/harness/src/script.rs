@@ -1,0 +1,189 @@
+//! Scripted scenario events acting on the simulation between steps.
+//!
+//! Mocap motions use a cosine (zero end-velocity) profile
+//! p(t) = p0 + (p1 − p0)·(1 − cos(π τ))/2, τ = (t − t0)/T.
+
+use std::collections::HashMap;
+
+use mujoco::{Data, Model, ObjType};
+
+use crate::scenario::{Action, Scenario, ScenarioError};
+
+/// An event resolved against the model.
+#[derive(Debug, Clone)]
+enum Resolved {
+    Move { mocap: usize, to: [f64; 3], duration_s: f64 },
+    Press { mocap: usize, to: [f64; 3], approach_s: f64, hold_s: f64, release_s: f64 },
+    Launch { dof: usize, velocity: f64 },
+    Temperature { body: usize, celsius: f64 },
+    Reset,
+    Note,
+}
+
+/// Piecewise cosine trajectory of one mocap body: waypoints (time, position).
+#[derive(Debug, Clone)]
+struct Motion {
+    mocap: usize,
+    knots: Vec<(f64, [f64; 3])>,
+}
+
+impl Motion {
+    fn at(&self, t: f64) -> [f64; 3] {
+        let first = self.knots[0];
+        if t <= first.0 {
+            return first.1;
+        }
+        for w in self.knots.windows(2) {
+            let ((t0, p0), (t1, p1)) = (w[0], w[1]);
+            if t <= t1 {
+                let span = t1 - t0;
+                let s = if span > 0.0 { (1.0 - (std::f64::consts::PI * (t - t0) / span).cos()) / 2.0 } else { 1.0 };
+                return [p0[0] + (p1[0] - p0[0]) * s, p0[1] + (p1[1] - p0[1]) * s, p0[2] + (p1[2] - p0[2]) * s];
+            }
+        }
+        self.knots[self.knots.len() - 1].1
+    }
+
+    fn end(&self) -> f64 {
+        self.knots[self.knots.len() - 1].0
+    }
+}
+
+/// What the loop must do after applying this step's events.
+#[derive(Debug, Default)]
+pub struct Fired {
+    /// Labels of the events that fired (for the event log).
+    pub labels: Vec<String>,
+    /// A human reset of the nervous system was requested.
+    pub reset: bool,
+}
+
+/// The event engine.
+#[derive(Debug)]
+pub struct Script {
+    events: Vec<(f64, Resolved, String)>,
+    next: usize,
+    motions: Vec<Motion>,
+    temperature: HashMap<usize, f64>,
+}
+
+impl Script {
+    /// Resolve names against the model; events are kept in time order (stable).
+    pub fn new(scenario: &Scenario, model: &Model, file: &str) -> Result<Self, ScenarioError> {
+        let mocap_of = |i: usize, field: &str, body: &str| -> Result<usize, ScenarioError> {
+            let path = format!("events[{i}].action.{field}.body");
+            let b = model
+                .name_to_id(ObjType::Body, body)
+                .ok_or_else(|| ScenarioError::new(file, &path, format!("no body named \"{body}\" in the model")))?;
+            model
+                .body_mocap(b)
+                .ok_or_else(|| ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body")))
+        };
+        let mut events = Vec::with_capacity(scenario.events.len());
+        for (i, ev) in scenario.events.iter().enumerate() {
+            let r = match &ev.action {
+                Action::MoveMocap { body, to_m, duration_s } => {
+                    Resolved::Move { mocap: mocap_of(i, "move_mocap", body)?, to: *to_m, duration_s: *duration_s }
+                }
+                Action::Press { body, to_m, approach_s, hold_s, release_s } => Resolved::Press {
+                    mocap: mocap_of(i, "press", body)?,
+                    to: *to_m,
+                    approach_s: *approach_s,
+                    hold_s: *hold_s,
+                    release_s: *release_s,
+                },
+                Action::SetJointVelocity { joint, velocity } => {
+                    let j = model.name_to_id(ObjType::Joint, joint).ok_or_else(|| {
+                        ScenarioError::new(
+                            file,
+                            format!("events[{i}].action.set_joint_velocity.joint"),
+                            format!("no joint named \"{joint}\" in the model"),
+                        )
+                    })?;
+                    Resolved::Launch { dof: model.jnt_dofadr(j), velocity: *velocity }
+                }
+                Action::SetTemperature { body, celsius } => {
+                    let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
+                        ScenarioError::new(
+                            file,
+                            format!("events[{i}].action.set_temperature.body"),
+                            format!("no body named \"{body}\" in the model"),
+                        )
+                    })?;
+                    Resolved::Temperature { body: b, celsius: *celsius }
+                }
+                Action::Reset => Resolved::Reset,
+                Action::Note { .. } => Resolved::Note,
+            };
+            events.push((ev.at_s, r, ev.action.label()));
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Self { events, next: 0, motions: Vec::new(), temperature: HashMap::new() })
+    }
+
+    /// Temperature of a body, if a scenario event set one.
+    pub fn temperature_of(&self, body: usize) -> Option<f64> {
+        self.temperature.get(&body).copied()
+    }
+
+    /// Apply events due at time `t_s` (those with at_s ≤ t_s + dt/2) and advance motions.
+    pub fn apply(&mut self, t_s: f64, dt_s: f64, data: &mut Data, fired: &mut Fired) {
+        fired.labels.clear();
+        fired.reset = false;
+        while self.next < self.events.len() && self.events[self.next].0 <= t_s + 0.5 * dt_s {
+            let (_, r, label) = &self.events[self.next];
+            fired.labels.push(label.clone());
+            match *r {
+                Resolved::Move { mocap, to, duration_s } => {
+                    let from = mocap_pos(data, mocap);
+                    self.start_motion(Motion { mocap, knots: vec![(t_s, from), (t_s + duration_s, to)] });
+                }
+                Resolved::Press { mocap, to, approach_s, hold_s, release_s } => {
+                    let from = mocap_pos(data, mocap);
+                    let t1 = t_s + approach_s;
+                    let t2 = t1 + hold_s;
+                    self.start_motion(Motion { mocap, knots: vec![(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)] });
+                }
+                Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
+                Resolved::Temperature { body, celsius } => {
+                    self.temperature.insert(body, celsius);
+                }
+                Resolved::Reset => fired.reset = true,
+                Resolved::Note => {}
+            }
+            self.next += 1;
+        }
+        for m in &self.motions {
+            let p = m.at(t_s);
+            data.mocap_pos_mut()[3 * m.mocap..3 * m.mocap + 3].copy_from_slice(&p);
+        }
+        self.motions.retain(|m| m.end() > t_s);
+    }
+
+    fn start_motion(&mut self, m: Motion) {
+        // A new motion of the same body replaces the old one.
+        self.motions.retain(|o| o.mocap != m.mocap);
+        self.motions.push(m);
+    }
+}
+
+fn mocap_pos(data: &Data, mocap: usize) -> [f64; 3] {
+    let p = &data.mocap_pos()[3 * mocap..3 * mocap + 3];
+    [p[0], p[1], p[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_motion_hits_waypoints_and_midpoint() {
+        let m = Motion { mocap: 0, knots: vec![(1.0, [0.0; 3]), (3.0, [2.0, 0.0, -4.0]), (4.0, [2.0, 0.0, -4.0])] };
+        assert_eq!(m.at(0.0), [0.0; 3]);
+        assert_eq!(m.at(1.0), [0.0; 3]);
+        let mid = m.at(2.0);
+        assert!((mid[0] - 1.0).abs() < 1e-12 && (mid[2] + 2.0).abs() < 1e-12);
+        assert_eq!(m.at(3.5), [2.0, 0.0, -4.0]);
+        assert_eq!(m.at(9.0), [2.0, 0.0, -4.0]);
+    }
+}
