@@ -68,8 +68,16 @@ fn main() {
         )),
     };
 
+    // bindgen 0.72 emits its layout tests as compile-time assertions (`const _: () = ...`)
+    // rather than `#[test]`s; count them so a unit test can check they are present.
+    let code = bindings.to_string();
+    let layout_checks = code.matches("[\"Size of ").count()
+        + code.matches("[\"Alignment of ").count()
+        + code.matches("[\"Offset of field: ").count();
+    println!("cargo:rustc-env=MUJOCO_SYS_LAYOUT_CHECKS={layout_checks}");
+
     let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    if let Err(e) = bindings.write_to_file(out.join("bindings.rs")) {
+    if let Err(e) = std::fs::write(out.join("bindings.rs"), code) {
         fail(&format!("could not write bindings to OUT_DIR: {e}"));
     }
 }

@@ -6,8 +6,11 @@
 //! MuJoCo's frames to a `catch_unwind` in the safe wrapper (`mujoco-safe`).
 //!
 //! Enums are generated as plain integer constants (`mjtObj`, `mjOBJ_BODY`, ...).
-//! Bindgen's layout tests are kept: `cargo test -p mujoco-sys` checks the size, alignment and
-//! field offsets of every generated struct against what clang computed from the C headers.
+//! Bindgen's layout tests are kept. Bindgen 0.72 emits them as compile-time assertions
+//! (`const _: () = { ["Size of mjModel_"][size_of::<mjModel_>() - 3280]; ... }`), so every
+//! build — `cargo test -p mujoco-sys` included — fails if the size, alignment or a field
+//! offset of a generated struct differs from what clang computed from the C headers; the
+//! unit test `layout_checks_are_compiled_in` checks that they are there.
 //!
 //! Everything here is `unsafe`; use the `mujoco-safe` crate instead.
 
@@ -36,7 +39,17 @@ mod tests {
     fn library_version_matches_header() {
         // SAFETY: mj_version takes no arguments and only returns a constant.
         let v = unsafe { mj_version() };
-        assert_eq!(v, MJ_VERSION_HEADER, "libmujoco {v} vs header {MJ_VERSION_HEADER}");
+        assert_eq!(
+            v, MJ_VERSION_HEADER,
+            "libmujoco {v} vs header {MJ_VERSION_HEADER}"
+        );
+    }
+
+    #[test]
+    fn layout_checks_are_compiled_in() {
+        let n: usize = env!("MUJOCO_SYS_LAYOUT_CHECKS").parse().unwrap();
+        // mjModel alone has ~250 fields; 2.2.2's headers yield ~960 checks.
+        assert!(n > 500, "only {n} bindgen layout assertions generated");
     }
 
     #[test]
