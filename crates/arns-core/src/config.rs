@@ -1,0 +1,653 @@
+//! Configuration of the whole aRNS (serde, SI units, validated once).
+//!
+//! Every struct uses `#[serde(deny_unknown_fields)]`; every field carries its SI unit in its
+//! name or its doc. `Default` reproduces the paper (Sec. II-B tissue, Table II gains for the
+//! LWR4+ experiment, Sec. IV-B thermal reflex); values the paper does not give are marked
+//! *assumed* in their docs.
+//!
+//! [`ArnsConfig::validate`] checks everything once; its errors name the JSON path of the bad
+//! value (`control.classes[1].k_q`, `tissue.layers[2].density_per_m3`), the value and what was
+//! expected.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::spiking::{Channel, SpikeState};
+
+/// A configuration error: the JSON path of the offending value, the value, and what was
+/// expected.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A value is out of its admissible range (not finite, not positive, not ordered, ...).
+    #[error("{path}: got {value}, expected {expected}")]
+    Invalid {
+        /// JSON path of the value, e.g. `control.classes[1].k_q.p`.
+        path: String,
+        /// The offending value, printed.
+        value: String,
+        /// What was expected, e.g. `finite and > 0`.
+        expected: String,
+    },
+    /// A per-joint array has the wrong length.
+    #[error("{path}: got {got} values, expected 1 (scalar) or {expected} (one per joint)")]
+    Length {
+        /// JSON path of the array.
+        path: String,
+        /// Its length.
+        got: usize,
+        /// The number of joints.
+        expected: usize,
+    },
+}
+
+impl ConfigError {
+    pub(crate) fn invalid(path: impl Into<String>, value: impl ToString, expected: &str) -> Self {
+        ConfigError::Invalid {
+            path: path.into(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+}
+
+/// A per-joint quantity: either one scalar for all joints or one value per joint.
+///
+/// JSON: `500.0` or `[176, 176, 100, 100, 100, 38, 38]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// Same value for every joint.
+    Uniform(f64),
+    /// One value per joint (length must equal the number of joints).
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// Value for joint `j` (`Uniform` ignores `j`; `Each` must have been validated).
+    pub fn get(&self, j: usize) -> f64 {
+        match self {
+            PerJoint::Uniform(v) => *v,
+            PerJoint::Each(v) => v.get(j).copied().unwrap_or(f64::NAN),
+        }
+    }
+
+    /// Checks the length against `n` and every value with `check`.
+    pub(crate) fn validate(
+        &self,
+        path: &str,
+        n: usize,
+        expected: &str,
+        check: impl Fn(f64) -> bool,
+    ) -> Result<(), ConfigError> {
+        match self {
+            PerJoint::Uniform(v) => {
+                if !check(*v) {
+                    return Err(ConfigError::invalid(path, v, expected));
+                }
+            }
+            PerJoint::Each(vs) => {
+                if vs.len() != n {
+                    return Err(ConfigError::Length {
+                        path: path.to_string(),
+                        got: vs.len(),
+                        expected: n,
+                    });
+                }
+                for (j, v) in vs.iter().enumerate() {
+                    if !check(*v) {
+                        return Err(ConfigError::invalid(format!("{path}[{j}]"), v, expected));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn finite_pos(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+fn finite_nonneg(v: f64) -> bool {
+    v.is_finite() && v >= 0.0
+}
+fn check(path: &str, v: f64, ok: bool, expected: &str) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(path, v, expected))
+    }
+}
+fn check_state(
+    path: &str,
+    s: &SpikeState,
+    ok: impl Fn(f64) -> bool,
+    expected: &str,
+) -> Result<(), ConfigError> {
+    for c in Channel::ALL {
+        let v = s[c];
+        if !ok(v) {
+            return Err(ConfigError::invalid(
+                format!("{path}.{}", c.name()),
+                v,
+                expected,
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One tissue layer (Sec. II-B, Fig. 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerConfig {
+    /// Layer thickness b_i in m.
+    pub thickness_m: f64,
+    /// Young's modulus E_i in Pa.
+    pub youngs_modulus_pa: f64,
+    /// Poisson ratio ν_i (dimensionless, in [0, 0.5)).
+    pub poisson_ratio: f64,
+    /// aRN density ρ_i in neurons per m³.
+    pub density_per_m3: f64,
+}
+
+/// Nervous robot-tissue (Sec. II-B) and the Hertz contact used by ξ (Eq. (8)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TissueConfig {
+    /// The three layers, outermost first. Paper: b = 0.002, 0.004, 0.014 m; E = 50 MPa;
+    /// ν = 0.25; ρ = 1e7, 1.05e7, 1.1e7 m⁻³. Densities must be non-decreasing with depth
+    /// (ρ1 ≤ ρ2 ≤ ρ3; the paper's strict choice ρ1 < ρ2 < ρ3 is one admissible case).
+    pub layers: [LayerConfig; 3],
+    /// Effective-depth factor c_e of Eq. (5) (dimensionless, paper: ≈ 2).
+    pub effective_depth_factor: f64,
+    /// Robot-side contact radius r_r in m for the Hertz radius R = r_r r_c / (r_r + r_c)
+    /// (paper Sec. IV-A: 0.1 m). `null` means R = r_c (a flat robot surface).
+    pub robot_radius_m: Option<f64>,
+    /// Young's modulus of the colliding object in Pa. Default *assumed*: the same polystyrene
+    /// as the tissue, 50 MPa (the paper's 1-DoF object is a "1-shell" of unspecified material).
+    pub object_youngs_modulus_pa: f64,
+    /// Poisson ratio of the colliding object. Default *assumed*: 0.25 (as the tissue).
+    pub object_poisson_ratio: f64,
+}
+
+/// Spiking models (Sec. II-C).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpikingConfig {
+    /// Growth factor a of Eq. (8) in 1/J (ξ̇ = a F(δ) δ̇, so ξ grows by a × the Hertz
+    /// elastic energy gained). Not given in the paper; default *assumed* 5 J⁻¹: one 0.4 m/s
+    /// impact of the Sec. IV-A rig (≈ 0.18 J) adds ≈ 1 to ξ.
+    pub xi_growth_per_j: f64,
+    /// Decay factor ξ̇_r of Eq. (8) in 1/s² (ξ falls as ½ ξ̇_r (t − t_v)²). Not given in the
+    /// paper; default *assumed* 2 s⁻²: ξ = 1 decays to 0 in 1 s.
+    pub xi_decay_per_s2: f64,
+    /// Capacity of the ΔR stack of Eq. (10) (entries). At capacity, a new increment is merged
+    /// into the top entry (see [`crate::spiking::DeltaRStack`]). Default 65 536.
+    pub stack_capacity: usize,
+}
+
+/// Which rule combines the channels selected for switching.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwitchRule {
+    /// A class is entered when ANY selected channel reaches its threshold (default; a single
+    /// dangerous modality suffices).
+    Any,
+    /// A class is entered only when ALL selected channels reach their thresholds (the strict
+    /// element-wise vector comparison).
+    All,
+}
+
+/// Pain interpretation (Sec. II-D, III-D, Fig. 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InterpretationConfig {
+    /// Thresholds s1, s2, s3 (spike counts per channel) for entering classes II, III, IV.
+    /// Must be strictly ordered s1 < s2 < s3 on every channel selected for switching.
+    /// Not given in the paper; defaults *assumed* on p: 5, 30, 120 (p(σ) at δ ≈ 0.4, 1.4 and
+    /// 2.9 mm for r_c = 0.1 m); other channels 0 (unused).
+    pub thresholds: [SpikeState; 3],
+    /// Channels compared with the thresholds. Paper: "for evaluating when to switch ... the
+    /// compressive stress spiking p(σ) is used" → default `["p"]`.
+    pub switch_channels: Vec<Channel>,
+    /// How the selected channels combine (default `any`).
+    pub switch_rule: SwitchRule,
+}
+
+/// Thermal pain class (Sec. IV-B).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThermalConfig {
+    /// Threshold H on T_AC in BioTac counts (paper: 1920). Hot when T_AC > H.
+    pub threshold_counts: f64,
+    /// Retraction in every joint in rad (paper: 5° = 0.0873 rad).
+    pub retract_rad: f64,
+    /// Speed of the retraction ramp in rad/s. Not given in the paper; *assumed* 0.35 rad/s
+    /// (5° in 0.25 s).
+    pub retract_speed_rad_per_s: f64,
+    /// Hold time in s with T_AC ≤ H before recovery starts (paper: 4 s). The timer restarts
+    /// whenever T_AC is above H again.
+    pub hold_s: f64,
+    /// Constant acceleration of the recovery ramp in rad/s². Not given; *assumed* 0.1 rad/s²
+    /// (5° back in ≈ 1.3 s).
+    pub recovery_accel_rad_per_s2: f64,
+    /// Retraction sign per joint (+1 or −1) used when no contact direction is available (no
+    /// contact, or the joint does not move the contact point along u_c). Default +1.
+    pub default_sign: PerJoint,
+}
+
+/// Gains of one pain class (Table I/II): q_d, K_d and τ_ff adaptation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassGains {
+    /// k_q of Eq. (17): f_v = (k_q·s) u_c; q̇_p = J_cᵀ f_v (rad/s per (m·count) for
+    /// revolute joints; (m/s)/count for the 1-DoF rig where J_c = [1 0 0]ᵀ).
+    pub k_q: SpikeState,
+    /// q̈_r of Eq. (18): equilibrium recovery acceleration in rad/s² (m/s² on the 1-DoF rig).
+    pub q_recovery_accel_rad_per_s2: PerJoint,
+    /// k_K of Eq. (20): stiffness rate per count in Nm/(rad·s) (N/(m·s) on the 1-DoF rig).
+    pub k_k: SpikeState,
+    /// K̈_r of Eq. (20): stiffness relaxation acceleration in Nm/(rad·s²).
+    pub k_relax_accel_nm_per_rad_s2: PerJoint,
+    /// k_τ of Eq. (22): pain force per count in N (see [`crate::control::k_tau_from_maxima`]).
+    pub k_tau: SpikeState,
+    /// τ̈_r of Eq. (23): pain torque recovery acceleration in Nm/s² (N/s² on the 1-DoF rig).
+    pub tau_recovery_accel_nm_per_s2: PerJoint,
+    /// Diagonal W of Eq. (24) in Nm/(rad·s); used only in class I (Table I: W = 0 in II, III).
+    pub w_comp_nm_per_rad_s: PerJoint,
+}
+
+/// Pain-based impedance controller (Sec. III).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    /// Reference stiffness K* (diagonal) in Nm/rad (paper Table II: 500).
+    pub k_ref_nm_per_rad: PerJoint,
+    /// Stiffness bound K_max ≥ K* in Nm/rad (Eq. (19)). Not given for the LWR4+; *assumed*
+    /// 550 (the +10 % of the 1-DoF rig, 5000 → 5500 N/m).
+    pub k_max_nm_per_rad: PerJoint,
+    /// Damping ratio of D_ξ = diag(ζ) in Eq. (15) (paper: 1/√2).
+    pub damping_ratio: f64,
+    /// Gains for classes I, II, III (index 0, 1, 2). Class I: all zero except W.
+    pub classes: [ClassGains; 3],
+    /// Constant damping D of class IV in Nm·s/rad (τ = τ_G − D q̇). *Assumed* 10.
+    pub class_iv_damping_nm_s_per_rad: PerJoint,
+    /// Torque saturation |τ_j| ≤ limit in Nm (LWR4+ A1/A2: 176 Nm; give an array per joint).
+    pub torque_limit_nm: PerJoint,
+}
+
+/// The whole aRNS configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ArnsConfig {
+    /// Tissue (Sec. II-B).
+    pub tissue: TissueConfig,
+    /// Spiking (Sec. II-C).
+    pub spiking: SpikingConfig,
+    /// Pain interpretation (Sec. II-D).
+    pub interpretation: InterpretationConfig,
+    /// Thermal class (Sec. IV-B).
+    pub thermal: ThermalConfig,
+    /// Controller (Sec. III).
+    pub control: ControlConfig,
+}
+
+impl Default for TissueConfig {
+    fn default() -> Self {
+        let layer = |b, rho| LayerConfig {
+            thickness_m: b,
+            youngs_modulus_pa: 50e6,
+            poisson_ratio: 0.25,
+            density_per_m3: rho,
+        };
+        TissueConfig {
+            layers: [layer(0.002, 1e7), layer(0.004, 1.05e7), layer(0.014, 1.1e7)],
+            effective_depth_factor: 2.0,
+            robot_radius_m: Some(0.1),
+            object_youngs_modulus_pa: 50e6,
+            object_poisson_ratio: 0.25,
+        }
+    }
+}
+
+impl Default for SpikingConfig {
+    fn default() -> Self {
+        SpikingConfig {
+            xi_growth_per_j: 5.0,
+            xi_decay_per_s2: 2.0,
+            stack_capacity: 65_536,
+        }
+    }
+}
+
+impl Default for InterpretationConfig {
+    fn default() -> Self {
+        InterpretationConfig {
+            thresholds: [
+                SpikeState::from_channel(Channel::P, 5.0),
+                SpikeState::from_channel(Channel::P, 30.0),
+                SpikeState::from_channel(Channel::P, 120.0),
+            ],
+            switch_channels: vec![Channel::P],
+            switch_rule: SwitchRule::Any,
+        }
+    }
+}
+
+impl Default for ThermalConfig {
+    fn default() -> Self {
+        ThermalConfig {
+            threshold_counts: 1920.0,
+            retract_rad: 5f64.to_radians(),
+            retract_speed_rad_per_s: 0.35,
+            hold_s: 4.0,
+            recovery_accel_rad_per_s2: 0.1,
+            default_sign: PerJoint::Uniform(1.0),
+        }
+    }
+}
+
+impl ClassGains {
+    /// All-zero gains (class I of Table II), with the given W.
+    pub fn zero(w_comp_nm_per_rad_s: f64) -> Self {
+        ClassGains {
+            k_q: SpikeState::ZERO,
+            q_recovery_accel_rad_per_s2: PerJoint::Uniform(0.0),
+            k_k: SpikeState::ZERO,
+            k_relax_accel_nm_per_rad_s2: PerJoint::Uniform(0.0),
+            k_tau: SpikeState::ZERO,
+            tau_recovery_accel_nm_per_s2: PerJoint::Uniform(0.0),
+            w_comp_nm_per_rad_s: PerJoint::Uniform(w_comp_nm_per_rad_s),
+        }
+    }
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        // Table II (LWR4+ / BioTac): k_q acts on the stress channel, k_K on ξ.
+        // τ_ff columns are not in Table II: *assumed* Eq. (25) with the Fig. 9 maxima
+        // (r_max = 16, r_v,max = 2200 s⁻¹), f_p,max = 50 N (II) and 100 N (III), τ̈_r = 50.
+        let k_tau = |f| crate::control::k_tau_from_maxima(16.0, 2200.0, f);
+        let class = |kq, qdd, kk, ftau| ClassGains {
+            k_q: SpikeState::from_channel(Channel::P, kq),
+            q_recovery_accel_rad_per_s2: PerJoint::Uniform(qdd),
+            k_k: SpikeState::from_channel(Channel::Xi, kk),
+            k_relax_accel_nm_per_rad_s2: PerJoint::Uniform(0.02),
+            k_tau: k_tau(ftau),
+            tau_recovery_accel_nm_per_s2: PerJoint::Uniform(50.0),
+            w_comp_nm_per_rad_s: PerJoint::Uniform(0.0),
+        };
+        ControlConfig {
+            k_ref_nm_per_rad: PerJoint::Uniform(500.0),
+            k_max_nm_per_rad: PerJoint::Uniform(550.0),
+            damping_ratio: std::f64::consts::FRAC_1_SQRT_2,
+            classes: [
+                // Class I: Table II zero gains; W *assumed* 0 (the paper requires W > 0 in
+                // class I but gives no value; set it per scenario).
+                ClassGains::zero(0.0),
+                class(0.05, 1e-5, 60.0, 50.0),
+                class(0.075, 5e-6, 80.0, 100.0),
+            ],
+            class_iv_damping_nm_s_per_rad: PerJoint::Uniform(10.0),
+            torque_limit_nm: PerJoint::Uniform(176.0),
+        }
+    }
+}
+
+impl ArnsConfig {
+    /// Validates every value for a robot with `n_joints` joints.
+    ///
+    /// Errors name the JSON path, the value and the expectation.
+    pub fn validate(&self, n_joints: usize) -> Result<(), ConfigError> {
+        if n_joints == 0 {
+            return Err(ConfigError::invalid("n_joints", 0, ">= 1"));
+        }
+        let n = n_joints;
+        // Tissue.
+        let t = &self.tissue;
+        for (i, l) in t.layers.iter().enumerate() {
+            let p = format!("tissue.layers[{i}]");
+            check(
+                &format!("{p}.thickness_m"),
+                l.thickness_m,
+                finite_pos(l.thickness_m),
+                "finite and > 0",
+            )?;
+            check(
+                &format!("{p}.youngs_modulus_pa"),
+                l.youngs_modulus_pa,
+                finite_pos(l.youngs_modulus_pa),
+                "finite and > 0",
+            )?;
+            check(
+                &format!("{p}.poisson_ratio"),
+                l.poisson_ratio,
+                l.poisson_ratio.is_finite() && (0.0..0.5).contains(&l.poisson_ratio),
+                "in [0, 0.5)",
+            )?;
+            check(
+                &format!("{p}.density_per_m3"),
+                l.density_per_m3,
+                finite_pos(l.density_per_m3),
+                "finite and > 0",
+            )?;
+            if i > 0 && l.density_per_m3 < t.layers[i - 1].density_per_m3 {
+                return Err(ConfigError::invalid(
+                    format!("{p}.density_per_m3"),
+                    l.density_per_m3,
+                    &format!(
+                        ">= tissue.layers[{}].density_per_m3 = {} (densities non-decreasing with depth)",
+                        i - 1,
+                        t.layers[i - 1].density_per_m3
+                    ),
+                ));
+            }
+        }
+        check(
+            "tissue.effective_depth_factor",
+            t.effective_depth_factor,
+            t.effective_depth_factor.is_finite() && t.effective_depth_factor >= 1.0,
+            "finite and >= 1",
+        )?;
+        if let Some(r) = t.robot_radius_m {
+            check(
+                "tissue.robot_radius_m",
+                r,
+                finite_pos(r),
+                "finite and > 0, or null",
+            )?;
+        }
+        check(
+            "tissue.object_youngs_modulus_pa",
+            t.object_youngs_modulus_pa,
+            finite_pos(t.object_youngs_modulus_pa),
+            "finite and > 0",
+        )?;
+        check(
+            "tissue.object_poisson_ratio",
+            t.object_poisson_ratio,
+            t.object_poisson_ratio.is_finite() && (0.0..0.5).contains(&t.object_poisson_ratio),
+            "in [0, 0.5)",
+        )?;
+        // Spiking.
+        let s = &self.spiking;
+        check(
+            "spiking.xi_growth_per_j",
+            s.xi_growth_per_j,
+            finite_nonneg(s.xi_growth_per_j),
+            "finite and >= 0",
+        )?;
+        check(
+            "spiking.xi_decay_per_s2",
+            s.xi_decay_per_s2,
+            finite_pos(s.xi_decay_per_s2),
+            "finite and > 0",
+        )?;
+        if !(2..=(1 << 24)).contains(&s.stack_capacity) {
+            return Err(ConfigError::invalid(
+                "spiking.stack_capacity",
+                s.stack_capacity,
+                "in [2, 16777216]",
+            ));
+        }
+        // Interpretation.
+        let it = &self.interpretation;
+        for (i, th) in it.thresholds.iter().enumerate() {
+            check_state(
+                &format!("interpretation.thresholds[{i}]"),
+                th,
+                finite_nonneg,
+                "finite and >= 0",
+            )?;
+        }
+        if it.switch_channels.is_empty() {
+            return Err(ConfigError::invalid(
+                "interpretation.switch_channels",
+                "[]",
+                "at least one channel",
+            ));
+        }
+        for &c in &it.switch_channels {
+            let [a, b, d] = [
+                it.thresholds[0][c],
+                it.thresholds[1][c],
+                it.thresholds[2][c],
+            ];
+            if a <= 0.0 {
+                return Err(ConfigError::invalid(
+                    format!("interpretation.thresholds[0].{}", c.name()),
+                    a,
+                    "> 0 on a switching channel (else class II at rest)",
+                ));
+            }
+            if b <= a {
+                return Err(ConfigError::invalid(
+                    format!("interpretation.thresholds[1].{}", c.name()),
+                    b,
+                    &format!("> thresholds[0].{} = {a} (s1 < s2 < s3)", c.name()),
+                ));
+            }
+            if d <= b {
+                return Err(ConfigError::invalid(
+                    format!("interpretation.thresholds[2].{}", c.name()),
+                    d,
+                    &format!("> thresholds[1].{} = {b} (s1 < s2 < s3)", c.name()),
+                ));
+            }
+        }
+        // Thermal.
+        let th = &self.thermal;
+        check(
+            "thermal.threshold_counts",
+            th.threshold_counts,
+            th.threshold_counts.is_finite(),
+            "finite",
+        )?;
+        for (name, v) in [
+            ("retract_rad", th.retract_rad),
+            ("retract_speed_rad_per_s", th.retract_speed_rad_per_s),
+            ("recovery_accel_rad_per_s2", th.recovery_accel_rad_per_s2),
+        ] {
+            check(
+                &format!("thermal.{name}"),
+                v,
+                finite_pos(v),
+                "finite and > 0",
+            )?;
+        }
+        check(
+            "thermal.hold_s",
+            th.hold_s,
+            finite_nonneg(th.hold_s),
+            "finite and >= 0",
+        )?;
+        th.default_sign
+            .validate("thermal.default_sign", n, "+1 or -1", |v| {
+                v == 1.0 || v == -1.0
+            })?;
+        // Control.
+        let c = &self.control;
+        c.k_ref_nm_per_rad
+            .validate("control.k_ref_nm_per_rad", n, "finite and > 0", finite_pos)?;
+        c.k_max_nm_per_rad
+            .validate("control.k_max_nm_per_rad", n, "finite and > 0", finite_pos)?;
+        for j in 0..n {
+            let (k, kmax) = (c.k_ref_nm_per_rad.get(j), c.k_max_nm_per_rad.get(j));
+            if kmax < k {
+                return Err(ConfigError::invalid(
+                    format!("control.k_max_nm_per_rad[{j}]"),
+                    kmax,
+                    &format!(">= control.k_ref_nm_per_rad[{j}] = {k}"),
+                ));
+            }
+        }
+        check(
+            "control.damping_ratio",
+            c.damping_ratio,
+            finite_pos(c.damping_ratio),
+            "finite and > 0",
+        )?;
+        for (i, g) in c.classes.iter().enumerate() {
+            let p = format!("control.classes[{i}]");
+            check_state(
+                &format!("{p}.k_q"),
+                &g.k_q,
+                finite_nonneg,
+                "finite and >= 0",
+            )?;
+            check_state(
+                &format!("{p}.k_k"),
+                &g.k_k,
+                finite_nonneg,
+                "finite and >= 0",
+            )?;
+            check_state(
+                &format!("{p}.k_tau"),
+                &g.k_tau,
+                finite_nonneg,
+                "finite and >= 0",
+            )?;
+            // Recovery accelerations of classes II and III must be > 0, else the adaptation
+            // never returns and the class never goes back to I.
+            let (rec_ok, rec_exp): (fn(f64) -> bool, &str) = if i == 0 {
+                (finite_nonneg, "finite and >= 0")
+            } else {
+                (finite_pos, "finite and > 0 (else no recovery)")
+            };
+            g.q_recovery_accel_rad_per_s2.validate(
+                &format!("{p}.q_recovery_accel_rad_per_s2"),
+                n,
+                rec_exp,
+                rec_ok,
+            )?;
+            g.k_relax_accel_nm_per_rad_s2.validate(
+                &format!("{p}.k_relax_accel_nm_per_rad_s2"),
+                n,
+                rec_exp,
+                rec_ok,
+            )?;
+            g.tau_recovery_accel_nm_per_s2.validate(
+                &format!("{p}.tau_recovery_accel_nm_per_s2"),
+                n,
+                rec_exp,
+                rec_ok,
+            )?;
+            g.w_comp_nm_per_rad_s.validate(
+                &format!("{p}.w_comp_nm_per_rad_s"),
+                n,
+                "finite and >= 0",
+                finite_nonneg,
+            )?;
+        }
+        c.class_iv_damping_nm_s_per_rad.validate(
+            "control.class_iv_damping_nm_s_per_rad",
+            n,
+            "finite and > 0",
+            finite_pos,
+        )?;
+        c.torque_limit_nm
+            .validate("control.torque_limit_nm", n, "finite and > 0", finite_pos)?;
+        Ok(())
+    }
+}

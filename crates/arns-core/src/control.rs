@@ -1,0 +1,723 @@
+//! The pain-based joint-level impedance controller (Sec. III), n joints.
+//!
+//! Eq. (15): τ_d = K_d (q_d − q) − D(q) q̇ + τ_ff + τ_G, with
+//! D(q) = A D_ξ K1 + K1 D_ξ A, A A = M(q) (symmetric SPD square root), K1 K1 = K_d,
+//! D_ξ = diag(ζ), ζ = 1/√2. **Sign**: the paper writes `+ D q̇`; we use `− D q̇` so that the
+//! damping dissipates ((−D q̇)·q̇ ≤ 0).
+//!
+//! # Direction convention (fixed by the lead)
+//! u_c is the unit vector (world) of the contact force exerted ON the robot by the object: it
+//! points from the object into the robot, and "retreating" moves the robot's contact point
+//! along +u_c. J_c is the 3×n translational Jacobian of the contact point. Hence
+//! q̇_p = +J_cᵀ f_v (Eq. (18)) and τ_p = +J_cᵀ f_p (Eq. (23)) both move / push the robot away.
+//! The paper writes −J_cᵀ[f 0]ᵀ with u_c along the force the robot applies on the object (the
+//! opposite vector), which is the same motion; Eq. (23)'s "−J_cᵀF_p := J_cᵀ[f_p 0]ᵀ" is
+//! self-contradictory (sign typo): we take the sign that pushes the robot away.
+//!
+//! # Reading of "s > 0" in Eqs. (18), (20), (23)
+//! The drive branch is taken while *engaged* = in contact ∧ s ≠ 0. ξ (and r_v) outlive the
+//! contact and u_c, J_c are undefined without contact, so the recovery branches start at
+//! contact loss t' (as the paper's "t' is the time at contact loss" says).
+//!
+//! # Recovery (after t')
+//! Each adapted quantity returns to its nominal value with the class's constant acceleration
+//! (speed = acc · (t − t')), per joint, and is clamped exactly at arrival (no overshoot).
+//! K_d: Eq. (19)'s integral is clamped to [0, ΔK_max] (anti-windup), so K_d ≤ K_max and the
+//! relaxation starts from where K_d is. τ_p: double integral of τ̈_r down to exactly 0.
+//!
+//! # τ_comp (Eq. (24))
+//! Active only in class I and while in contact; integrates from t_c and is cleared at
+//! contact loss (it balanced that contact). The paper's `W ∫(q − q(t_c)) dt` with W > 0 would
+//! push *along* the deviation (positive feedback); we use the compensating sign
+//! τ_comp = W ∫(q(t_c) − q) dt.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::config::{ArnsConfig, PerJoint, ThermalConfig};
+use crate::interpretation::{PainClass, ThermalClass};
+use crate::spiking::{Channel, SpikeState};
+
+/// Eq. (25): k_τ = [0, f_p,max / (2 r_max), f_p,max / (2 r_v,max), 0], so r(δ) and r_v each
+/// contribute half of the maximal pain force f_p,max (N) at their maxima (counts, counts/s).
+pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState {
+    let mut k = SpikeState::ZERO;
+    k[Channel::R] = f_p_max_n / (2.0 * r_max);
+    k[Channel::Rv] = f_p_max_n / (2.0 * r_v_max);
+    k
+}
+
+/// The mass matrix was not symmetric positive definite (or the eigen-solver did not converge).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NotSpd;
+
+/// Allocation-free symmetric SPD square root A = √M (A A = M, A = Aᵀ ≻ 0) by cyclic Jacobi
+/// eigen-decomposition M = V Λ Vᵀ, A = V Λ^{1/2} Vᵀ, warm-started from the previous V and
+/// skipped entirely when M is bitwise unchanged.
+#[derive(Debug, Clone)]
+pub struct SpdSqrt {
+    m_cached: DMatrix<f64>,
+    a: DMatrix<f64>,
+    work: DMatrix<f64>,
+    tmp: DMatrix<f64>,
+    v: DMatrix<f64>,
+    valid: bool,
+    solves: u64,
+}
+
+impl SpdSqrt {
+    /// Workspace for n×n matrices.
+    pub fn new(n: usize) -> Self {
+        SpdSqrt {
+            m_cached: DMatrix::zeros(n, n),
+            a: DMatrix::zeros(n, n),
+            work: DMatrix::zeros(n, n),
+            tmp: DMatrix::zeros(n, n),
+            v: DMatrix::identity(n, n),
+            valid: false,
+            solves: 0,
+        }
+    }
+
+    /// The last computed √M.
+    pub fn sqrt(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+
+    /// Number of eigen-decompositions performed (cache misses).
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+
+    /// Computes √M (n×n, must be finite, symmetric to 1e-9 relative, positive definite).
+    pub fn compute(&mut self, m: &DMatrix<f64>) -> Result<&DMatrix<f64>, NotSpd> {
+        let n = self.a.nrows();
+        if m.nrows() != n || m.ncols() != n {
+            return Err(NotSpd);
+        }
+        if self.valid && m == &self.m_cached {
+            return Ok(&self.a);
+        }
+        self.valid = false;
+        let mut max_abs = 0.0_f64;
+        for v in m.iter() {
+            if !v.is_finite() {
+                return Err(NotSpd);
+            }
+            max_abs = max_abs.max(v.abs());
+        }
+        if max_abs == 0.0 {
+            return Err(NotSpd);
+        }
+        for i in 0..n {
+            for j in 0..i {
+                if (m[(i, j)] - m[(j, i)]).abs() > 1e-9 * max_abs {
+                    return Err(NotSpd);
+                }
+            }
+        }
+        // Warm start: work = Vᵀ Msym V (cold start every 256 solves against drift).
+        if self.solves.is_multiple_of(256) {
+            self.v.fill_with_identity();
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += 0.5 * (m[(i, k)] + m[(k, i)]) * self.v[(k, j)];
+                }
+                self.tmp[(i, j)] = acc;
+            }
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += self.v[(k, i)] * self.tmp[(k, j)];
+                }
+                self.work[(i, j)] = acc;
+            }
+        }
+        self.solves += 1;
+        jacobi(&mut self.work, &mut self.v)?;
+        let mut lmax = 0.0_f64;
+        for i in 0..n {
+            lmax = lmax.max(self.work[(i, i)]);
+        }
+        for i in 0..n {
+            let l = self.work[(i, i)];
+            if l.is_nan() || l <= 1e-14 * lmax || !l.is_finite() {
+                return Err(NotSpd);
+            }
+            self.work[(i, i)] = l.sqrt();
+        }
+        for i in 0..n {
+            for j in 0..=i {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += self.v[(i, k)] * self.work[(k, k)] * self.v[(j, k)];
+                }
+                self.a[(i, j)] = acc;
+                self.a[(j, i)] = acc;
+            }
+        }
+        self.m_cached.copy_from(m);
+        self.valid = true;
+        Ok(&self.a)
+    }
+}
+
+/// Cyclic Jacobi on a symmetric matrix `a` (in place, becomes diagonal), accumulating the
+/// rotations into `v` (a_in = v a_out vᵀ when v starts as identity).
+fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) -> Result<(), NotSpd> {
+    let n = a.nrows();
+    for _sweep in 0..60 {
+        let mut rotated = false;
+        for p in 0..n {
+            for q in (p + 1)..n {
+                let apq = a[(p, q)];
+                let (app, aqq) = (a[(p, p)], a[(q, q)]);
+                if apq.abs() <= 1e-300 || apq.abs() <= 1e-17 * (app.abs() * aqq.abs()).sqrt() {
+                    a[(p, q)] = 0.0;
+                    a[(q, p)] = 0.0;
+                    continue;
+                }
+                rotated = true;
+                let theta = (aqq - app) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                a[(p, q)] = 0.0;
+                a[(q, p)] = 0.0;
+                for k in 0..n {
+                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+        if !rotated {
+            return Ok(());
+        }
+    }
+    Err(NotSpd)
+}
+
+/// Damping matrix of Eq. (15): D = A D_ξ K1 + K1 D_ξ A = ζ (A K1 + K1 A), K1 = √K_d, written
+/// into `out`, so D_ij = ζ A_ij (√K_i + √K_j).
+///
+/// D is always symmetric; it is positive definite when K_d ∝ I (the paper's choice,
+/// D = 2ζ√k A) but not for every diagonal K_d (e.g. A = [[1, .9], [.9, 1]], K_d = diag(1, 1e4)).
+/// This function checks positive definiteness with an allocation-free Cholesky (using `chol`
+/// as n×n scratch) and, if it fails, falls back to D = 2ζ √(max K_d) A (SPD, at least as
+/// damped as the stiffest joint). Returns `true` when the fallback was used.
+pub fn damping_matrix(
+    a: &DMatrix<f64>,
+    k_d: &DVector<f64>,
+    zeta: f64,
+    out: &mut DMatrix<f64>,
+    chol: &mut DMatrix<f64>,
+) -> bool {
+    let n = a.nrows();
+    // K1 = √K_d, kept in the (otherwise unused) last column of `chol` until the test below.
+    for i in 0..n {
+        chol[(i, n - 1)] = k_d[i].sqrt();
+    }
+    for j in 0..n {
+        let kj = chol[(j, n - 1)];
+        for i in 0..n {
+            out[(i, j)] = zeta * a[(i, j)] * (chol[(i, n - 1)] + kj);
+        }
+    }
+    if cholesky_ok(out, chol) {
+        return false;
+    }
+    let kmax = k_d.iter().fold(0.0_f64, |m, v| m.max(*v));
+    let f = 2.0 * zeta * kmax.sqrt();
+    for i in 0..n {
+        for j in 0..n {
+            out[(i, j)] = f * a[(i, j)];
+        }
+    }
+    true
+}
+
+/// Allocation-free Cholesky test for positive definiteness.
+fn cholesky_ok(m: &DMatrix<f64>, l: &mut DMatrix<f64>) -> bool {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let ljj = d.sqrt();
+        l[(j, j)] = ljj;
+        for i in (j + 1)..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / ljj;
+        }
+    }
+    true
+}
+
+/// Per-class gains resolved to per-joint vectors.
+#[derive(Debug, Clone)]
+struct ResolvedClass {
+    k_q: SpikeState,
+    k_k: SpikeState,
+    k_tau: SpikeState,
+    q_acc: DVector<f64>,
+    k_acc: DVector<f64>,
+    tau_acc: DVector<f64>,
+    w: DVector<f64>,
+}
+
+fn resolve(p: &PerJoint, n: usize) -> DVector<f64> {
+    DVector::from_fn(n, |j, _| p.get(j))
+}
+
+/// Inputs of one controller step (validated by the caller).
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    /// Spiking state s (Eq. (14)).
+    pub s: &'a SpikeState,
+    /// Current pain class (I–III; IV is handled by [`PainController::passive_torque`]).
+    pub class: PainClass,
+    /// Thermal class.
+    pub thermal: ThermalClass,
+    /// True on the step the thermal class turned Hot.
+    pub thermal_entered: bool,
+    /// In contact (u_c and J_c valid).
+    pub in_contact: bool,
+    /// Unit contact direction u_c (world), force on the robot.
+    pub u_c: Vector3<f64>,
+    /// 3×n contact Jacobian.
+    pub j_c: &'a DMatrix<f64>,
+    /// Joint positions (rad / m).
+    pub q: &'a [f64],
+    /// Joint velocities.
+    pub qdot: &'a [f64],
+    /// Joint-space mass matrix.
+    pub mass: &'a DMatrix<f64>,
+    /// Gravity torque τ_G.
+    pub gravity: &'a [f64],
+}
+
+/// The pain-based impedance controller's state and preallocated workspaces.
+#[derive(Debug, Clone)]
+pub struct PainController {
+    n: usize,
+    dt_s: f64,
+    zeta: f64,
+    q_task: DVector<f64>,
+    k_ref: DVector<f64>,
+    k_max: DVector<f64>,
+    d_iv: DVector<f64>,
+    tau_limit: DVector<f64>,
+    classes: [ResolvedClass; 3],
+    thermal: ThermalConfig,
+    default_sign: DVector<f64>,
+    // Adaptation state.
+    q_d_pain: DVector<f64>,
+    q_rec_speed: DVector<f64>,
+    dk: DVector<f64>,
+    dk_speed: DVector<f64>,
+    tau_p: DVector<f64>,
+    tau_p_speed: DVector<f64>,
+    comp_int: DVector<f64>,
+    q_tc: DVector<f64>,
+    comp_active: bool,
+    th_offset: DVector<f64>,
+    th_target: DVector<f64>,
+    th_speed: DVector<f64>,
+    prev_engaged: bool,
+    // Workspaces / outputs.
+    sqrt: SpdSqrt,
+    damping: DMatrix<f64>,
+    chol: DMatrix<f64>,
+    dir: DVector<f64>,
+    /// Desired equilibrium q_d (pain + thermal).
+    pub(crate) q_d: DVector<f64>,
+    /// Stiffness diagonal K_d.
+    pub(crate) k_d: DVector<f64>,
+    /// Feed-forward torque τ_ff = τ_p + τ_comp.
+    pub(crate) tau_ff: DVector<f64>,
+    /// Commanded (saturated) torque.
+    pub(crate) tau: DVector<f64>,
+    damping_fallbacks: u64,
+}
+
+impl PainController {
+    /// A controller at rest at `q_task` (config validated for n = q_task.len()).
+    pub fn new(cfg: &ArnsConfig, q_task: &[f64], dt_s: f64) -> Self {
+        let n = q_task.len();
+        let c = &cfg.control;
+        let class = |i: usize| {
+            let g = &c.classes[i];
+            ResolvedClass {
+                k_q: g.k_q,
+                k_k: g.k_k,
+                k_tau: g.k_tau,
+                q_acc: resolve(&g.q_recovery_accel_rad_per_s2, n),
+                k_acc: resolve(&g.k_relax_accel_nm_per_rad_s2, n),
+                tau_acc: resolve(&g.tau_recovery_accel_nm_per_s2, n),
+                w: resolve(&g.w_comp_nm_per_rad_s, n),
+            }
+        };
+        let q_task = DVector::from_column_slice(q_task);
+        let k_ref = resolve(&c.k_ref_nm_per_rad, n);
+        let z = || DVector::zeros(n);
+        PainController {
+            n,
+            dt_s,
+            zeta: c.damping_ratio,
+            k_max: resolve(&c.k_max_nm_per_rad, n),
+            d_iv: resolve(&c.class_iv_damping_nm_s_per_rad, n),
+            tau_limit: resolve(&c.torque_limit_nm, n),
+            classes: [class(0), class(1), class(2)],
+            thermal: cfg.thermal.clone(),
+            default_sign: resolve(&cfg.thermal.default_sign, n),
+            q_d_pain: q_task.clone(),
+            q_rec_speed: z(),
+            dk: z(),
+            dk_speed: z(),
+            tau_p: z(),
+            tau_p_speed: z(),
+            comp_int: z(),
+            q_tc: z(),
+            comp_active: false,
+            th_offset: z(),
+            th_target: z(),
+            th_speed: z(),
+            prev_engaged: false,
+            sqrt: SpdSqrt::new(n),
+            damping: DMatrix::zeros(n, n),
+            chol: DMatrix::zeros(n, n),
+            dir: z(),
+            q_d: q_task.clone(),
+            k_d: k_ref.clone(),
+            tau_ff: z(),
+            tau: z(),
+            k_ref,
+            q_task,
+            damping_fallbacks: 0,
+        }
+    }
+
+    /// Number of joints.
+    pub fn n_joints(&self) -> usize {
+        self.n
+    }
+
+    /// Desired equilibrium q_d (pain adaptation + thermal retraction).
+    pub fn q_d(&self) -> &DVector<f64> {
+        &self.q_d
+    }
+    /// Stiffness diagonal K_d.
+    pub fn k_d(&self) -> &DVector<f64> {
+        &self.k_d
+    }
+    /// Pain reflex torque τ_p.
+    pub fn tau_p(&self) -> &DVector<f64> {
+        &self.tau_p
+    }
+    /// τ_ff = τ_p + τ_comp.
+    pub fn tau_ff(&self) -> &DVector<f64> {
+        &self.tau_ff
+    }
+    /// Commanded (saturated) torque.
+    pub fn tau(&self) -> &DVector<f64> {
+        &self.tau
+    }
+    /// The last damping matrix D(q) of Eq. (15).
+    pub fn damping(&self) -> &DMatrix<f64> {
+        &self.damping
+    }
+    /// The last √M.
+    pub fn mass_sqrt(&self) -> &DMatrix<f64> {
+        self.sqrt.sqrt()
+    }
+    /// Steps where D of Eq. (15) was not PD and the SPD fallback was used.
+    pub fn damping_fallbacks(&self) -> u64 {
+        self.damping_fallbacks
+    }
+    /// Eigen-decompositions of M performed so far.
+    pub fn mass_sqrt_solves(&self) -> u64 {
+        self.sqrt.solves()
+    }
+
+    /// True when q_d = q_d(t_c), K_d = K* and τ_p = 0 exactly (the controller part of "full
+    /// recovery"; the caller adds s = 0).
+    pub fn fully_recovered(&self) -> bool {
+        self.q_d_pain == self.q_task
+            && self.dk.iter().all(|v| *v == 0.0)
+            && self.tau_p.iter().all(|v| *v == 0.0)
+    }
+
+    /// Checks (and caches the square root of) the mass matrix.
+    pub fn check_mass(&mut self, mass: &DMatrix<f64>) -> Result<(), NotSpd> {
+        self.sqrt.compute(mass).map(|_| ())
+    }
+
+    /// Back to the task at rest (human reset).
+    pub fn reset(&mut self) {
+        self.q_d_pain.copy_from(&self.q_task);
+        for v in [
+            &mut self.q_rec_speed,
+            &mut self.dk,
+            &mut self.dk_speed,
+            &mut self.tau_p,
+            &mut self.tau_p_speed,
+            &mut self.comp_int,
+            &mut self.th_offset,
+            &mut self.th_target,
+            &mut self.th_speed,
+            &mut self.tau_ff,
+        ] {
+            v.fill(0.0);
+        }
+        self.comp_active = false;
+        self.prev_engaged = false;
+        self.q_d.copy_from(&self.q_task);
+        self.k_d.copy_from(&self.k_ref);
+    }
+
+    /// Passive class-IV / safe-state torque τ = τ_G − D q̇ (D = class-IV damping), saturated,
+    /// with finite fallbacks: a non-finite τ_G,j or q̇_j (or a missing entry) counts as 0.
+    /// Sets K_d and τ_ff outputs to 0 and freezes q_d. Returns the saturated-joint count.
+    pub fn passive_torque(&mut self, qdot: &[f64], gravity: &[f64]) -> u32 {
+        for j in 0..self.n {
+            let g = gravity
+                .get(j)
+                .copied()
+                .filter(|v| v.is_finite())
+                .unwrap_or(0.0);
+            let qd = qdot
+                .get(j)
+                .copied()
+                .filter(|v| v.is_finite())
+                .unwrap_or(0.0);
+            self.tau[j] = g - self.d_iv[j] * qd;
+        }
+        self.k_d.fill(0.0);
+        self.tau_ff.fill(0.0);
+        self.saturate()
+    }
+
+    fn saturate(&mut self) -> u32 {
+        let mut count = 0;
+        for j in 0..self.n {
+            let lim = self.tau_limit[j];
+            let t = self.tau[j];
+            if !t.is_finite() {
+                self.tau[j] = 0.0;
+            } else if t.abs() > lim {
+                self.tau[j] = t.clamp(-lim, lim);
+                count += 1;
+            }
+        }
+        count
+    }
+
+    /// One step of Eqs. (15)–(24) for classes I–III. Returns the saturated-joint count, or
+    /// `Err(NotSpd)` if √M failed (the caller then switches to the safe state).
+    pub fn step(&mut self, inp: &ControlInput<'_>) -> Result<u32, NotSpd> {
+        let n = self.n;
+        let dt = self.dt_s;
+        let ci = inp.class.index().min(2);
+        let engaged = inp.in_contact && !inp.s.is_zero();
+        let onset = engaged && !self.prev_engaged;
+        if onset {
+            self.q_rec_speed.fill(0.0);
+            self.dk_speed.fill(0.0);
+            self.tau_p_speed.fill(0.0);
+        }
+        let g = &self.classes[ci];
+        // dir = J_cᵀ u_c: joint direction that moves the contact point along +u_c.
+        for j in 0..n {
+            self.dir[j] = if inp.in_contact {
+                (0..3).map(|r| inp.j_c[(r, j)] * inp.u_c[r]).sum()
+            } else {
+                0.0
+            };
+        }
+        // --- q_d adaptation, Eqs. (16)–(18).
+        if engaged {
+            // f_v = (k_q·s) u_c; q̇_p = J_cᵀ f_v = (k_q·s) J_cᵀ u_c.
+            let kv = g.k_q.dot(inp.s);
+            for j in 0..n {
+                self.q_d_pain[j] += kv * self.dir[j] * dt;
+            }
+        } else {
+            for j in 0..n {
+                let e = self.q_d_pain[j] - self.q_task[j];
+                if e != 0.0 {
+                    self.q_rec_speed[j] += g.q_acc[j] * dt;
+                    let step = self.q_rec_speed[j] * dt;
+                    if step >= e.abs() {
+                        self.q_d_pain[j] = self.q_task[j];
+                        self.q_rec_speed[j] = 0.0;
+                    } else {
+                        self.q_d_pain[j] -= e.signum() * step;
+                    }
+                }
+            }
+        }
+        // --- K_d adaptation, Eqs. (19)–(20).
+        if engaged {
+            let kk = g.k_k.dot(inp.s);
+            for j in 0..n {
+                let dmax = self.k_max[j] - self.k_ref[j];
+                self.dk[j] = (self.dk[j] + kk * dt).clamp(0.0, dmax);
+            }
+        } else {
+            for j in 0..n {
+                if self.dk[j] > 0.0 {
+                    self.dk_speed[j] += g.k_acc[j] * dt;
+                    self.dk[j] -= self.dk_speed[j] * dt;
+                    if self.dk[j] <= 0.0 {
+                        self.dk[j] = 0.0;
+                        self.dk_speed[j] = 0.0;
+                    }
+                }
+            }
+        }
+        for j in 0..n {
+            self.k_d[j] = (self.k_ref[j] + self.dk[j]).min(self.k_max[j]);
+        }
+        // --- τ_p, Eqs. (21)–(23).
+        if engaged {
+            // f_p = (k_τ·s) u_c; τ_p = J_cᵀ f_p (pushes the robot along +u_c, away).
+            let kt = g.k_tau.dot(inp.s);
+            for j in 0..n {
+                self.tau_p[j] = kt * self.dir[j];
+            }
+        } else {
+            for j in 0..n {
+                let t = self.tau_p[j];
+                if t != 0.0 {
+                    self.tau_p_speed[j] += g.tau_acc[j] * dt;
+                    let mag = t.abs() - self.tau_p_speed[j] * dt;
+                    if mag <= 0.0 {
+                        self.tau_p[j] = 0.0;
+                        self.tau_p_speed[j] = 0.0;
+                    } else {
+                        self.tau_p[j] = t.signum() * mag;
+                    }
+                }
+            }
+        }
+        // --- τ_comp, Eq. (24): class I, in contact only.
+        let comp_on = inp.class == PainClass::I && inp.in_contact;
+        if comp_on && !self.comp_active {
+            self.q_tc.copy_from_slice(inp.q);
+            self.comp_int.fill(0.0);
+        }
+        if !comp_on {
+            self.comp_int.fill(0.0);
+        }
+        self.comp_active = comp_on;
+        let w = &self.classes[0].w;
+        for j in 0..n {
+            if comp_on {
+                self.comp_int[j] += (self.q_tc[j] - inp.q[j]) * dt;
+            }
+            self.tau_ff[j] = self.tau_p[j] + w[j] * self.comp_int[j];
+        }
+        // --- Thermal retraction (Sec. IV-B).
+        self.thermal_step(inp);
+        for j in 0..n {
+            self.q_d[j] = self.q_d_pain[j] + self.th_offset[j];
+        }
+        // --- Eq. (15).
+        self.sqrt.compute(inp.mass)?;
+        if damping_matrix(
+            self.sqrt.sqrt(),
+            &self.k_d,
+            self.zeta,
+            &mut self.damping,
+            &mut self.chol,
+        ) {
+            self.damping_fallbacks += 1;
+        }
+        for i in 0..n {
+            let mut dq = 0.0;
+            for j in 0..n {
+                dq += self.damping[(i, j)] * inp.qdot[j];
+            }
+            self.tau[i] =
+                self.k_d[i] * (self.q_d[i] - inp.q[i]) - dq + self.tau_ff[i] + inp.gravity[i];
+        }
+        self.prev_engaged = engaged;
+        Ok(self.saturate())
+    }
+
+    /// Thermal reflex: on entering Hot choose per-joint signs (sign of (J_cᵀ u_c)_j, the joint
+    /// motion moving the contact point along +u_c; the configured default where there is no
+    /// contact or |(J_cᵀ u_c)_j| ≤ 1e-9·max), retract |Δq| = retract_rad at a constant speed,
+    /// hold while Hot, and once Normal return with constant acceleration, clamped at 0.
+    fn thermal_step(&mut self, inp: &ControlInput<'_>) {
+        let n = self.n;
+        let dt = self.dt_s;
+        if inp.thermal_entered {
+            let vmax = if inp.in_contact {
+                self.dir.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+            } else {
+                0.0
+            };
+            for j in 0..n {
+                let v = self.dir[j];
+                let sign = if inp.in_contact && vmax > 0.0 && v.abs() > 1e-9 * vmax {
+                    v.signum()
+                } else {
+                    self.default_sign[j]
+                };
+                self.th_target[j] = sign * self.thermal.retract_rad;
+            }
+        }
+        match inp.thermal {
+            ThermalClass::Hot => {
+                let max_step = self.thermal.retract_speed_rad_per_s * dt;
+                for j in 0..n {
+                    let e = self.th_target[j] - self.th_offset[j];
+                    self.th_offset[j] = if e.abs() <= max_step {
+                        self.th_target[j]
+                    } else {
+                        self.th_offset[j] + e.signum() * max_step
+                    };
+                    self.th_speed[j] = 0.0;
+                }
+            }
+            ThermalClass::Normal => {
+                for j in 0..n {
+                    let e = self.th_offset[j];
+                    if e != 0.0 {
+                        self.th_speed[j] += self.thermal.recovery_accel_rad_per_s2 * dt;
+                        let step = self.th_speed[j] * dt;
+                        if step >= e.abs() {
+                            self.th_offset[j] = 0.0;
+                            self.th_speed[j] = 0.0;
+                        } else {
+                            self.th_offset[j] -= e.signum() * step;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! Interpretation (Sec. II-D, III-D, Fig. 6, Table I): pain classes and the reflex graph,
+//! and the separate two-class thermal channel (Sec. IV-B).
+//!
+//! # Thresholds
+//! s1 < s2 < s3 are [`SpikeState`] vectors. Only the channels selected for switching
+//! (`switch_channels`, default `[p]` — "for evaluating when to switch … p(σ) is used") are
+//! compared, element-wise, with `>=`; with [`SwitchRule::Any`] a class is entered when any
+//! selected channel reaches its threshold, with [`SwitchRule::All`] when all do.
+//!
+//! # Reflex graph (Fig. 6)
+//! - the class rises to the instantaneous level at any time;
+//! - it never steps down to a lower *painful* class;
+//! - it returns to I only after full recovery (reported by the caller: the controller's
+//!   adaptations back at nominal and s = 0; for sensor replay without a controller,
+//!   s = 0 alone — see [`crate::nervous::Perception`]);
+//! - IV latches until [`PainInterpreter::reset`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{InterpretationConfig, SwitchRule, ThermalConfig};
+use crate::spiking::{Channel, SpikeState};
+
+/// Robot pain class (Table I).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum PainClass {
+    /// No pain: no or soft contact — fulfil the task, compensate.
+    I,
+    /// Light pain — smoothly retract.
+    II,
+    /// Moderate pain — quickly retract, farther.
+    III,
+    /// Severe pain — abort: gravity compensation + damping, latched until reset.
+    IV,
+}
+
+impl PainClass {
+    /// 1-based number (I = 1 … IV = 4).
+    pub const fn as_number(self) -> u8 {
+        self as u8 + 1
+    }
+
+    /// 0-based index (I = 0).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Thermal pain class (Sec. IV-B): only two classes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum ThermalClass {
+    /// No thermal reflex.
+    Normal,
+    /// Thermal reflex active: from T_AC > H until the hold has elapsed with T_AC ≤ H.
+    Hot,
+}
+
+/// The pain reflex graph (Fig. 6).
+#[derive(Debug, Clone)]
+pub struct PainInterpreter {
+    thresholds: [SpikeState; 3],
+    selected: [bool; Channel::COUNT],
+    rule: SwitchRule,
+    class: PainClass,
+}
+
+impl PainInterpreter {
+    /// Class I, from a validated config.
+    pub fn new(cfg: &InterpretationConfig) -> Self {
+        let mut selected = [false; Channel::COUNT];
+        for c in &cfg.switch_channels {
+            selected[c.index()] = true;
+        }
+        PainInterpreter {
+            thresholds: cfg.thresholds,
+            selected,
+            rule: cfg.switch_rule,
+            class: PainClass::I,
+        }
+    }
+
+    /// Current class.
+    pub fn class(&self) -> PainClass {
+        self.class
+    }
+
+    fn reaches(&self, s: &SpikeState, th: &SpikeState) -> bool {
+        let mut it = Channel::ALL
+            .iter()
+            .filter(|c| self.selected[c.index()])
+            .map(|&c| s[c] >= th[c]);
+        match self.rule {
+            SwitchRule::Any => it.any(|b| b),
+            SwitchRule::All => it.all(|b| b),
+        }
+    }
+
+    /// The instantaneous level of `s` alone (no memory).
+    pub fn level(&self, s: &SpikeState) -> PainClass {
+        if self.reaches(s, &self.thresholds[2]) {
+            PainClass::IV
+        } else if self.reaches(s, &self.thresholds[1]) {
+            PainClass::III
+        } else if self.reaches(s, &self.thresholds[0]) {
+            PainClass::II
+        } else {
+            PainClass::I
+        }
+    }
+
+    /// One step of the graph. `fully_recovered`: all adaptations nominal and s = 0.
+    pub fn update(&mut self, s: &SpikeState, fully_recovered: bool) -> PainClass {
+        if self.class == PainClass::IV {
+            return self.class;
+        }
+        let level = self.level(s);
+        if level > self.class {
+            self.class = level;
+        } else if level == PainClass::I && self.class > PainClass::I && fully_recovered {
+            self.class = PainClass::I;
+        }
+        self.class
+    }
+
+    /// Forces the latched class IV (used on faults).
+    pub fn force_severe(&mut self) {
+        self.class = PainClass::IV;
+    }
+
+    /// Human reset: back to class I.
+    pub fn reset(&mut self) {
+        self.class = PainClass::I;
+    }
+}
+
+/// The thermal class (Sec. IV-B): Hot when T_AC > H; back to Normal after `hold_s` with
+/// T_AC ≤ H. Our reading of "waits 4 s until recovery, provided T_AC does not drop any
+/// further": the hold timer restarts every step T_AC is still above H, so the robot only
+/// recovers after 4 s of T_AC back at or below the threshold.
+#[derive(Debug, Clone)]
+pub struct ThermalMonitor {
+    threshold_counts: f64,
+    hold_s: f64,
+    dt_s: f64,
+    class: ThermalClass,
+    timer_s: f64,
+    entered: bool,
+}
+
+impl ThermalMonitor {
+    /// Normal, from a validated config and step T_s.
+    pub fn new(cfg: &ThermalConfig, dt_s: f64) -> Self {
+        ThermalMonitor {
+            threshold_counts: cfg.threshold_counts,
+            hold_s: cfg.hold_s,
+            dt_s,
+            class: ThermalClass::Normal,
+            timer_s: 0.0,
+            entered: false,
+        }
+    }
+
+    /// One step with the T_AC sample (counts).
+    pub fn update(&mut self, t_ac_counts: f64) -> ThermalClass {
+        let above = t_ac_counts > self.threshold_counts;
+        self.entered = false;
+        match self.class {
+            ThermalClass::Normal => {
+                if above {
+                    self.class = ThermalClass::Hot;
+                    self.entered = true;
+                    self.timer_s = 0.0;
+                }
+            }
+            ThermalClass::Hot => {
+                if above {
+                    self.timer_s = 0.0;
+                } else {
+                    self.timer_s += self.dt_s;
+                    // Small tolerance so that hold_s / dt_s whole steps suffice.
+                    if self.timer_s >= self.hold_s - 1e-9 * self.dt_s {
+                        self.class = ThermalClass::Normal;
+                        self.timer_s = 0.0;
+                    }
+                }
+            }
+        }
+        self.class
+    }
+
+    /// Current class.
+    pub fn class(&self) -> ThermalClass {
+        self.class
+    }
+
+    /// True on the step Hot was entered.
+    pub fn just_entered(&self) -> bool {
+        self.entered
+    }
+
+    /// Back to Normal.
+    pub fn reset(&mut self) {
+        self.class = ThermalClass::Normal;
+        self.timer_s = 0.0;
+        self.entered = false;
+    }
+}

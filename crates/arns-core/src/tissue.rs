@@ -1,0 +1,140 @@
+//! The virtual nervous robot-tissue (Sec. II-B, Fig. 3): how many aRNs a penetration
+//! stimulates, and the Hertz contact force used by the repetitiveness spiking.
+//!
+//! Three layers of thickness b1, b2, b3 (outermost first, b12 = b1 + b2, b_t = b1 + b2 + b3)
+//! with aRN densities ρ1 ≤ ρ2 ≤ ρ3.
+//!
+//! Reading choices (documented, tested):
+//! - **Eq. (2) beyond the object radius**: d² = 2 r_c Δδ − Δδ² peaks at Δδ = r_c and would
+//!   *decrease* deeper; the cylinder radius cannot exceed the object radius, so for
+//!   Δδ ≥ r_c we use d² = r_c². This keeps r(δ) monotone for small objects and changes
+//!   nothing for the paper's r_c = 0.1 m (Δδ ≤ 14 mm).
+//! - **Depth beyond the tissue**: there are no aRNs below b_t, so r(δ) = r(b_t) for δ ≥ b_t;
+//!   the Hertz force/energy (used only by ξ) are likewise evaluated at min(δ, b_t), which also
+//!   keeps them finite for absurd depths.
+//! - **Eq. (5)**: δ* = min(c_e δ, b_t) — continuous, monotone, and equal to the paper's
+//!   "c_e δ while δ ≤ b_i/2, then b_i" for the outermost layer with c_e = 2.
+//! - **Eq. (4)**: its third case uses V_3 (the paper's V_2 is a typo), so p(σ) = r(δ*).
+
+use crate::config::TissueConfig;
+
+/// The nervous robot-tissue, built from a validated [`TissueConfig`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tissue {
+    thickness_m: [f64; 3],
+    density_per_m3: [f64; 3],
+    effective_depth_factor: f64,
+    robot_radius_m: Option<f64>,
+    effective_modulus_pa: f64,
+}
+
+impl Tissue {
+    /// Builds the tissue model (the config must have been validated).
+    pub fn new(cfg: &TissueConfig) -> Self {
+        let l1 = &cfg.layers[0];
+        // Hertz effective modulus, tissue side = outermost layer (the one in contact):
+        // 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2.
+        let inv = (1.0 - l1.poisson_ratio * l1.poisson_ratio) / l1.youngs_modulus_pa
+            + (1.0 - cfg.object_poisson_ratio * cfg.object_poisson_ratio)
+                / cfg.object_youngs_modulus_pa;
+        Tissue {
+            thickness_m: [
+                cfg.layers[0].thickness_m,
+                cfg.layers[1].thickness_m,
+                cfg.layers[2].thickness_m,
+            ],
+            density_per_m3: [
+                cfg.layers[0].density_per_m3,
+                cfg.layers[1].density_per_m3,
+                cfg.layers[2].density_per_m3,
+            ],
+            effective_depth_factor: cfg.effective_depth_factor,
+            robot_radius_m: cfg.robot_radius_m,
+            effective_modulus_pa: 1.0 / inv,
+        }
+    }
+
+    /// Total thickness b_t = b1 + b2 + b3 in m.
+    pub fn total_thickness_m(&self) -> f64 {
+        self.thickness_m.iter().sum()
+    }
+
+    /// Instantaneous effective volume of one layer, Eq. (2) (and Eq. (6) for δ*):
+    /// V = Δδ π d², d² = 2 r_c Δδ − Δδ² (d² = r_c² once Δδ ≥ r_c, see module doc). m³.
+    pub fn layer_volume_m3(delta_in_layer_m: f64, object_radius_m: f64) -> f64 {
+        let dd = delta_in_layer_m.max(0.0);
+        let d2 = if dd >= object_radius_m {
+            object_radius_m * object_radius_m
+        } else {
+            2.0 * object_radius_m * dd - dd * dd
+        };
+        dd * std::f64::consts::PI * d2
+    }
+
+    /// Layered count shared by Eq. (1) and Eq. (4): Σ_i V_i(Δδ_i) ρ_i with Δδ_i the part of
+    /// `depth` inside layer i. Continuous at b1 and b12 by construction (r(b1), r(b12) terms).
+    fn layered_count(&self, depth_m: f64, object_radius_m: f64) -> f64 {
+        let mut start = 0.0;
+        let mut count = 0.0;
+        for i in 0..3 {
+            let dd = (depth_m - start).clamp(0.0, self.thickness_m[i]);
+            if dd <= 0.0 {
+                break;
+            }
+            count += Self::layer_volume_m3(dd, object_radius_m) * self.density_per_m3[i];
+            start += self.thickness_m[i];
+        }
+        count
+    }
+
+    /// Number of stimulated aRNs r(δ), Eq. (1) with Eq. (2) (real-valued count).
+    pub fn depth_count(&self, depth_m: f64, object_radius_m: f64) -> f64 {
+        self.layered_count(depth_m, object_radius_m)
+    }
+
+    /// Effective penetration depth δ* = min(c_e δ, b_t), our reading of Eq. (5). m.
+    pub fn effective_depth_m(&self, depth_m: f64) -> f64 {
+        (self.effective_depth_factor * depth_m.max(0.0)).min(self.total_thickness_m())
+    }
+
+    /// Compressive-stress spiking p(σ), Eq. (4) (V_2 → V_3 fixed) with Eq. (6): r(δ*).
+    pub fn stress_count(&self, depth_m: f64, object_radius_m: f64) -> f64 {
+        self.layered_count(self.effective_depth_m(depth_m), object_radius_m)
+    }
+
+    /// Hertz effective modulus E* in Pa: 1/E* = (1 − ν_t²)/E_t + (1 − ν_o²)/E_o with the
+    /// outermost tissue layer (t) and the object (o).
+    pub fn effective_modulus_pa(&self) -> f64 {
+        self.effective_modulus_pa
+    }
+
+    /// Hertz radius R = r_r r_c / (r_r + r_c) in m, or r_c when the robot radius is `None`.
+    pub fn hertz_radius_m(&self, object_radius_m: f64) -> f64 {
+        match self.robot_radius_m {
+            Some(rr) => rr * object_radius_m / (rr + object_radius_m),
+            None => object_radius_m,
+        }
+    }
+
+    /// Hertz contact force F(δ) = (4/3) E* √R δ^{3/2} in N (used in Eq. (8)); δ ≤ b_t.
+    pub fn hertz_force_n(&self, depth_m: f64, object_radius_m: f64) -> f64 {
+        let d = depth_m.clamp(0.0, self.total_thickness_m());
+        4.0 / 3.0
+            * self.effective_modulus_pa
+            * self.hertz_radius_m(object_radius_m).sqrt()
+            * d
+            * d.sqrt()
+    }
+
+    /// Hertz elastic energy W(δ) = ∫₀^δ F = (8/15) E* √R δ^{5/2} in J. The discrete ξ growth
+    /// of Eq. (8) integrates a F(δ) δ̇ exactly as a (W(δ_k) − W(δ_{k−1})).
+    pub fn hertz_energy_j(&self, depth_m: f64, object_radius_m: f64) -> f64 {
+        let d = depth_m.clamp(0.0, self.total_thickness_m());
+        8.0 / 15.0
+            * self.effective_modulus_pa
+            * self.hertz_radius_m(object_radius_m).sqrt()
+            * d
+            * d
+            * d.sqrt()
+    }
+}

@@ -1,0 +1,91 @@
+//! Tissue: r(δ) (Eqs. (1)–(2)), δ* (Eq. (5)), p(σ) (Eqs. (4), (6)), Hertz force.
+
+use arns_core::config::TissueConfig;
+use arns_core::tissue::Tissue;
+use proptest::prelude::*;
+use std::f64::consts::PI;
+
+fn tissue() -> Tissue {
+    Tissue::new(&TissueConfig::default())
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * (1.0 + b.abs())
+}
+
+#[test]
+fn depth_count_matches_hand_values_for_rc_0_1() {
+    let t = tissue();
+    let rc = 0.1;
+    // δ = 1 mm (layer 1): V1 = 0.001 π (2·0.1·0.001 − 0.001²) = π·1.99e-7 m³; ×1e7 → π·1.99.
+    assert!(close(t.depth_count(0.001, rc), PI * 1.99));
+    // δ = 2 mm = b1: V1 = 0.002 π (4e-4 − 4e-6) = π·7.92e-7 m³; ×1e7 → π·7.92 ≈ 24.881.
+    assert!(close(t.depth_count(0.002, rc), PI * 7.92));
+    // δ = 4 mm: r(b1) + V2(2 mm)·1.05e7 = π·7.92 + π·7.92·1.05 = π·16.236 ≈ 51.007.
+    assert!(close(t.depth_count(0.004, rc), PI * 16.236));
+    // δ = 10 mm: r(b12) + V3(4 mm)·1.1e7 with V(4 mm) = 0.004 π (8e-4 − 1.6e-5) = π·3.136e-6:
+    // r(b12) = π·7.92 + π·3.136e-6·1.05e7 = π·(7.92 + 32.928) = π·40.848;
+    // + π·3.136e-6·1.1e7 = π·34.496 → π·75.344 ≈ 236.70.
+    assert!(close(t.depth_count(0.010, rc), PI * 75.344));
+    // δ = 20 mm = b_t: V3(14 mm) = 0.014 π (2.8e-3 − 1.96e-4) = π·3.6456e-5; ×1.1e7 = π·401.016
+    // → π·(40.848 + 401.016) = π·441.864 ≈ 1388.2.
+    assert!(close(t.depth_count(0.020, rc), PI * 441.864));
+    // Below the tissue there are no aRNs: r(25 mm) = r(b_t).
+    assert!(close(t.depth_count(0.025, rc), PI * 441.864));
+    assert_eq!(t.depth_count(0.0, rc), 0.0);
+}
+
+#[test]
+fn depth_count_is_continuous_at_b1_and_b12() {
+    let t = tissue();
+    for b in [0.002, 0.006] {
+        let (lo, hi) = (t.depth_count(b - 1e-12, 0.1), t.depth_count(b + 1e-12, 0.1));
+        assert!((hi - lo).abs() < 1e-6, "jump at {b}: {lo} vs {hi}");
+    }
+}
+
+#[test]
+fn effective_depth_reading_is_min_ce_delta_bt() {
+    let t = tissue();
+    // δ* = min(2 δ, 0.02).
+    assert!(close(t.effective_depth_m(0.001), 0.002));
+    assert!(close(t.effective_depth_m(0.009), 0.018));
+    assert!(close(t.effective_depth_m(0.015), 0.020));
+}
+
+#[test]
+fn stress_count_matches_hand_values() {
+    let t = tissue();
+    // δ = 1 mm → δ* = 2 mm → p = r(2 mm) = π·7.92.
+    assert!(close(t.stress_count(0.001, 0.1), PI * 7.92));
+    // δ = 3 mm → δ* = 6 mm = b12 → p = π·40.848 (third layer not reached: V3 unused).
+    assert!(close(t.stress_count(0.003, 0.1), PI * 40.848));
+    // δ = 5 mm → δ* = 10 mm → p = r(10 mm) = π·75.344 (uses V3·ρ3, Eq. (4) typo fixed).
+    assert!(close(t.stress_count(0.005, 0.1), PI * 75.344));
+    // δ ≥ 10 mm → δ* = b_t → p saturates at π·441.864.
+    assert!(close(t.stress_count(0.012, 0.1), PI * 441.864));
+}
+
+#[test]
+fn hertz_force_uses_stated_modulus_and_radius() {
+    let t = tissue();
+    // E* = 1 / (2 (1 − 0.25²) / 50e6) = 50e6 / 1.875 = 26.666…e6 Pa; R = 0.1·0.1/0.2 = 0.05 m.
+    assert!(close(t.effective_modulus_pa(), 50e6 / 1.875));
+    assert!(close(t.hertz_radius_m(0.1), 0.05));
+    // F(1 mm) = 4/3 · 26.667e6 · √0.05 · (1e-3)^1.5 = 35.5556e6 · 7.07107e-6 ≈ 251.42 N.
+    let f = t.hertz_force_n(0.001, 0.1);
+    assert!((f - 251.4157).abs() < 1e-3, "{f}");
+    // W(1 mm) = 8/15 · 26.667e6 · √0.05 · (1e-3)^2.5 = F·δ·2/5 ≈ 0.100566 J.
+    assert!((t.hertz_energy_j(0.001, 0.1) - 0.4 * f * 0.001).abs() < 1e-12);
+}
+
+proptest! {
+    #[test]
+    fn depth_and_stress_counts_are_monotone(a in 0.0..0.03f64, b in 0.0..0.03f64, rc in 0.002..0.5f64) {
+        let t = tissue();
+        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+        prop_assert!(t.depth_count(lo, rc) <= t.depth_count(hi, rc));
+        prop_assert!(t.stress_count(lo, rc) <= t.stress_count(hi, rc));
+        prop_assert!(t.stress_count(lo, rc) >= t.depth_count(lo, rc));
+    }
+}
