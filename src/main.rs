@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize};
 use std::sync::Arc;
 
 use anyhow::Context as _;
@@ -193,10 +193,13 @@ fn run_command(
         recorders.push(Box::new(rec));
     }
 
+    // The first SIGINT/SIGTERM asks the loop to stop at the next step (traces are closed
+    // and kept); a second one while the first is being handled ends the process at once.
     let signal = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
     for (sig, value) in [(signal_hook::consts::SIGINT, 2usize), (signal_hook::consts::SIGTERM, 15usize)] {
-        // A second signal while the first is being handled ends the process at once.
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, signal.clone()).map_err(runtime)?;
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone()).map_err(runtime)?;
+        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
         signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
     }
 
@@ -214,7 +217,6 @@ fn run_command(
         std::fs::write(p, text + "\n").with_context(|| format!("--summary {}", p.display())).map_err(runtime)?;
     }
     print_summary(&summary, rrd_path.as_deref(), csv_rec.as_ref().map(|c| c.final_path()), summary_path.as_deref());
-    let _ = Ordering::Relaxed;
     Ok(match summary.status {
         Status::Completed => 0,
         Status::Interrupted { signal, .. } => 128 + signal as u8,

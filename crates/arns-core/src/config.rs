@@ -277,9 +277,10 @@ pub struct ControlConfig {
     pub torque_limit_nm: PerJoint,
 }
 
-/// The whole aRNS configuration.
+/// The whole aRNS configuration. A section left out of the JSON takes its default (the
+/// paper's values); inside a section every field must be given.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct ArnsConfig {
     /// Tissue (Sec. II-B).
     pub tissue: TissueConfig,

@@ -54,6 +54,16 @@ pub enum ThermalClass {
     Hot,
 }
 
+impl ThermalClass {
+    /// 1 (normal) or 2 (hot), as in traces and summaries.
+    pub fn as_number(self) -> u8 {
+        match self {
+            ThermalClass::Normal => 1,
+            ThermalClass::Hot => 2,
+        }
+    }
+}
+
 /// The pain reflex graph (Fig. 6).
 #[derive(Debug, Clone)]
 pub struct PainInterpreter {

@@ -3,6 +3,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
+use arns_core::spiking::Channel as SpikeChannel;
 use arns_core::{Nervous, RobotState, Stimulus};
 use mujoco::{Data, Model, ObjType, Warning};
 use nalgebra::Vector3;
@@ -237,6 +238,7 @@ fn run_inner(
             return summary;
         }
     };
+    let e_star = arns_core::tissue::Tissue::new(&sc.arns.tissue).effective_modulus_pa();
     let mut thermal = ThermalSensor::new(sc.thermal_sensor, dt);
     let ambient = sc.thermal_sensor.ambient_celsius;
 
@@ -311,7 +313,7 @@ fn run_inner(
             summary.status = error_status(t, e);
             break;
         }
-        let (force_n, stress_pa, force_w) = sensor.forces(&data, &sample);
+        let (force_n, stress_pa, force_w) = sensor.forces(&data, &sample, e_star);
         summary.peak.depth_m = summary.peak.depth_m.max(sample.depth_m);
         summary.peak.force_n = summary.peak.force_n.max(force_n);
         summary.peak.stress_pa = summary.peak.stress_pa.max(stress_pa);
@@ -328,11 +330,11 @@ fn run_inner(
             force_n,
             stress_pa,
             t_ac,
-            p_sigma: s.p(),
-            r_delta: s.r(),
+            p_sigma: s[SpikeChannel::P],
+            r_delta: s[SpikeChannel::R],
             r_eff: out.r_eff,
-            r_v: s.r_v(),
-            xi: s.xi(),
+            r_v: s[SpikeChannel::Rv],
+            xi: s[SpikeChannel::Xi],
             pain_class: pain,
             thermal_class,
             q: &q,

@@ -13,9 +13,12 @@
 //! - M(q) (n×n block of `mj_fullM`) and τ_G(q) (gravity-only bias on a scratch `mjData`).
 //!
 //! After `mj_step2` the constraint forces of the same contacts are valid: the **normal force**
-//! F_n (sum over tissue contacts) and the **stress**, the mean Hertz pressure of the deepest
-//! contact, σ = F_n / (π a²) with contact radius a = √(R δ) and R = r_t r_c / (r_t + r_c)
-//! (r_t the tissue geom's radius, r_c the object's).
+//! F_n (sum over tissue contacts) and the **stress**, the mean Hertz pressure
+//! σ = F_n / (π a²). The contact radius comes from the solver's force through Hertz's law,
+//! a = (3 F_n R / (4 E*))^{1/3}, with R = r_t r_c / (r_t + r_c) (r_t the tissue geom's radius,
+//! r_c the object's) and E* the tissue/object effective modulus of the aRNS tissue
+//! configuration. (Deriving a from the depth instead, a = √(R δ), divides by δ → 0 at the
+//! first and last step of every contact, where MuJoCo's soft contact already carries force.)
 
 use mujoco::{Data, GeomType, Model, ObjType};
 use nalgebra::{DMatrix, Vector3};
@@ -59,7 +62,6 @@ pub struct TissueSensor {
     pub mass: DMatrix<f64>,
     /// τ_G(q), n.
     pub gravity: Vec<f64>,
-    deepest: Option<usize>,
 }
 
 fn natural_radius(model: &Model, g: usize) -> Option<f64> {
@@ -106,7 +108,6 @@ impl TissueSensor {
             jacobian: DMatrix::zeros(3, n),
             mass: DMatrix::zeros(n, n),
             gravity: vec![0.0; n],
-            deepest: None,
         })
     }
 
@@ -122,7 +123,6 @@ impl TissueSensor {
                 best = Some((i, d));
             }
         }
-        self.deepest = best.map(|(i, _)| i);
 
         // M(q) and τ_G(q) on the robot's dofs.
         data.full_mass_matrix(&mut self.full_m);
@@ -164,7 +164,9 @@ impl TissueSensor {
 
     /// After `mj_step2`: total normal force on the tissue (N), mean Hertz stress of the
     /// deepest contact (Pa) and the force on the robot at the deepest contact (world, N).
-    pub fn forces(&self, data: &Data, sample: &ContactSample) -> (f64, f64, [f64; 3]) {
+    ///
+    /// `effective_modulus_pa` is E* of the tissue/object pair.
+    pub fn forces(&self, data: &Data, sample: &ContactSample, effective_modulus_pa: f64) -> (f64, f64, [f64; 3]) {
         if !sample.in_contact {
             return (0.0, 0.0, [0.0; 3]);
         }
@@ -174,9 +176,10 @@ impl TissueSensor {
                 total += data.contact_force(i)[0].max(0.0);
             }
         }
-        let stress = if sample.depth_m > 0.0 {
-            // σ = F / (π a²), a² = R δ.
-            total / (std::f64::consts::PI * sample.hertz_radius_m * sample.depth_m)
+        let stress = if total > 0.0 {
+            // Hertz: a³ = 3 F R / (4 E*); mean pressure σ = F / (π a²).
+            let a = (3.0 * total * sample.hertz_radius_m / (4.0 * effective_modulus_pa)).cbrt();
+            total / (std::f64::consts::PI * a * a)
         } else {
             0.0
         };

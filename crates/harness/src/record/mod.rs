@@ -92,3 +92,4 @@ pub trait Recorder {
 }
 
 pub mod csv;
+pub mod rerun;

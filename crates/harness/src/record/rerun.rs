@@ -198,6 +198,8 @@ impl Field {
 #[derive(Debug)]
 struct Series {
     path: EntityPath,
+    /// Legend name.
+    name: String,
     field: Field,
     values: Vec<f64>,
 }
@@ -307,8 +309,9 @@ impl RerunRecorder {
 
         let series = make_series(&meta.joint_names);
         for (i, s) in series.iter().enumerate() {
-            let name = s.path.last().map_or_else(String::new, |p| p.unescaped_str().to_owned());
-            let mut style = SeriesLines::new().with_names([name]).with_colors([series_color(s, i)]);
+            let mut style = SeriesLines::new()
+                .with_names([s.name.as_str()])
+                .with_colors([series_color(s, i)]);
             if matches!(s.field, Field::PainClass | Field::ThermalClass | Field::Saturated) {
                 style = style.with_interpolation_mode(InterpolationMode::StepAfter);
             }
@@ -373,6 +376,12 @@ impl RerunRecorder {
 
     fn push_step(&mut self, rec: &StepRecord<'_>) -> Result<(), RecordError> {
         self.stream()?;
+        let n = self.n_joints;
+        if [rec.q, rec.q_d, rec.k_d, rec.tau_ff, rec.tau].iter().any(|s| s.len() < n) {
+            return Err(RecordError::ShortRecord {
+                what: format!("a joint slice has fewer than the {n} joints of the recording"),
+            });
+        }
         let step = i64::try_from(rec.step).unwrap_or(i64::MAX);
         let t = rec.t_s;
 
@@ -586,7 +595,13 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
 fn make_series(joints: &[String]) -> Vec<Series> {
     let mut v = Vec::new();
     let mut add = |parts: &[&str], field| {
-        v.push(Series { path: path_of(parts), field, values: Vec::new() });
+        let name = match field {
+            Field::Q(_) | Field::QD(_) | Field::KD(_) | Field::TauFf(_) | Field::Tau(_) => {
+                format!("{} {}", parts[2], parts[3])
+            }
+            _ => parts[parts.len() - 1].to_owned(),
+        };
+        v.push(Series { path: path_of(parts), name, field, values: Vec::new() });
     };
     add(&["signals", "spikes", "p_sigma"], Field::PSigma);
     add(&["signals", "spikes", "r_delta"], Field::RDelta);
@@ -618,11 +633,17 @@ fn make_series(joints: &[String]) -> Vec<Series> {
     v
 }
 
-/// Series name shown in the legend: joint series are prefixed with what they are (q, q_d, …).
+/// Series colour: one colour per joint across the plots; the commanded/desired member of a
+/// pair (q_d, τ) is a lighter shade of its joint's colour.
 fn series_color(s: &Series, i: usize) -> Color {
+    let lighter = |c: Color| {
+        let [r, g, b, a] = c.to_array();
+        let up = |x: u8| ((u16::from(x) + 255) / 2) as u8;
+        Color::from_unmultiplied_rgba(up(r), up(g), up(b), a)
+    };
     match s.field {
-        // Same joint, same colour across the q / q_d / K_d / τ plots.
-        Field::Q(j) | Field::QD(j) | Field::KD(j) | Field::TauFf(j) | Field::Tau(j) => palette(j),
+        Field::Q(j) | Field::KD(j) | Field::TauFf(j) => palette(j),
+        Field::QD(j) | Field::Tau(j) => lighter(palette(j)),
         Field::PainClass => Color::from_rgb(214, 39, 40),
         Field::ThermalClass => Color::from_rgb(255, 127, 14),
         _ => palette(i),
@@ -700,9 +721,4 @@ impl Drop for RerunRecorder {
         // Errors cannot be reported from drop; `finish` is where they surface.
         let _ = self.close(false);
     }
-}
-
-#[doc(hidden)]
-pub fn __n_joints(r: &RerunRecorder) -> usize {
-    r.n_joints
 }

@@ -204,3 +204,45 @@ pub(crate) fn assemble(body_names: Vec<String>, raw: Vec<RawGeom>) -> SceneGeome
     bodies.retain(|b| !b.geoms.is_empty());
     SceneGeometry { bodies }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn g(name: &str, kind: GeomKind, rgba_a: f32) -> Geom {
+        Geom {
+            name: name.into(),
+            kind,
+            size: [0.05, 0.1, 0.0],
+            pos_in_body: [0.0, 0.0, 0.1],
+            quat_in_body_wxyz: [1.0, 0.0, 0.0, 0.0],
+            rgba: [0.5, 0.5, 0.5, rgba_a],
+        }
+    }
+
+    #[test]
+    fn visual_duplicates_transparent_geoms_and_empty_bodies_are_skipped() {
+        let raw = vec![
+            RawGeom { body_id: 1, geom: g("collision", GeomKind::Capsule, 1.0), visual_only: false },
+            RawGeom { body_id: 1, geom: g("visual_dup", GeomKind::Capsule, 1.0), visual_only: true },
+            RawGeom { body_id: 1, geom: g("marker", GeomKind::Sphere, 1.0), visual_only: true },
+            RawGeom { body_id: 2, geom: g("hidden", GeomKind::Box, 0.0), visual_only: false },
+            // Same shape on another body is not a duplicate.
+            RawGeom { body_id: 3, geom: g("visual", GeomKind::Capsule, 1.0), visual_only: true },
+        ];
+        let names = ["world", "a", "b", "c"].map(String::from).to_vec();
+        let scene = assemble(names, raw);
+        let got: Vec<(usize, &str, Vec<&str>)> = scene
+            .bodies
+            .iter()
+            .map(|b| (b.body_id, b.name.as_str(), b.geoms.iter().map(|g| g.name.as_str()).collect()))
+            .collect();
+        assert_eq!(got, [(1, "a", vec!["collision", "marker"]), (3, "c", vec!["visual"])]);
+    }
+
+    #[test]
+    fn mujoco_wxyz_quaternion_becomes_rerun_xyzw() {
+        let q = quaternion_from_wxyz([0.5, 0.1, 0.2, 0.3]);
+        assert_eq!(q.xyzw(), [0.1, 0.2, 0.3, 0.5]);
+    }
+}

@@ -1,0 +1,208 @@
+//! Decoding an `.rrd` written by [`super::RerunRecorder`] with Rerun's own decoder
+//! (`ChunkStore::from_rrd_reader`), for tests and for comparing a run's `.rrd` with its CSV.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use ::rerun::log::{Chunk, RowId};
+use ::rerun::{
+    ChunkStore, ChunkStoreConfig, ComponentIdentifier, EntityPath, Scalars, StateChange, StoreKind,
+    TextLog, TimelineName, Transform3D,
+};
+
+use super::{
+    ENTITY_EVENTS, ENTITY_PAIN_CLASS, PROPERTY_META, PROPERTY_RUN, TIMELINE_STEP,
+};
+
+/// Why a file could not be read back.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReadError {
+    #[error("opening {path}: {source}")]
+    Open { path: String, source: std::io::Error },
+    /// The Rerun decoder rejected the stream.
+    #[error("decoding rrd: {0:#}")]
+    Decode(::rerun::external::anyhow::Error),
+    /// The file holds no recording store (only a blueprint, or nothing).
+    #[error("no recording in the file")]
+    NoRecording,
+}
+
+/// A decoded recording and the blueprint that came with it.
+#[derive(Debug)]
+pub struct RrdContents {
+    pub recording: ChunkStore,
+    /// Application id of the recording store.
+    pub application_id: String,
+    /// Recording id (see [`super::recording_id_for`]).
+    pub recording_id: String,
+    /// Application id of the blueprint store, if one was sent.
+    pub blueprint_application_id: Option<String>,
+}
+
+/// Decodes the whole file.
+pub fn open(path: &Path) -> Result<RrdContents, ReadError> {
+    let mut file = std::fs::File::open(path)
+        .map_err(|source| ReadError::Open { path: path.display().to_string(), source })?;
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file)
+        .map_err(ReadError::Decode)?;
+    let mut recording = None;
+    let mut blueprint_application_id = None;
+    for (id, store) in stores {
+        if id.kind() == StoreKind::Blueprint {
+            blueprint_application_id = Some(id.application_id().to_string());
+        } else if id.kind() == StoreKind::Recording {
+            recording = Some((id, store));
+        }
+    }
+    let (id, recording) = recording.ok_or(ReadError::NoRecording)?;
+    Ok(RrdContents {
+        recording,
+        application_id: id.application_id().to_string(),
+        recording_id: id.recording_id().to_string(),
+        blueprint_application_id,
+    })
+}
+
+/// `(step, mechanical pain class)` for every control step, in step order.
+pub fn read_pain_classes(path: &Path) -> Result<Vec<(i64, f64)>, ReadError> {
+    Ok(open(path)?.scalars(ENTITY_PAIN_CLASS))
+}
+
+/// `(step, text)` of every line of the `events` log, in order.
+pub fn read_event_texts(path: &Path) -> Result<Vec<(i64, String)>, ReadError> {
+    Ok(open(path)?.texts(ENTITY_EVENTS))
+}
+
+impl RrdContents {
+    /// Every entity path with data, without the leading `/` (`world/bodies/link1`, …).
+    pub fn entity_paths(&self) -> BTreeSet<String> {
+        self.recording
+            .all_entities()
+            .into_iter()
+            .map(|p| p.to_string().trim_start_matches('/').to_owned())
+            .collect()
+    }
+
+    /// Names of all timelines with data (expected: `sim_time` and `step`, no `log_time`).
+    pub fn timeline_names(&self) -> BTreeSet<String> {
+        self.recording
+            .iter_physical_chunks()
+            .flat_map(|c| c.timelines().keys().map(|t| t.to_string()).collect::<Vec<_>>())
+            .collect()
+    }
+
+    fn temporal_chunks<'a>(&'a self, entity: &'a str) -> impl Iterator<Item = &'a Chunk> + 'a {
+        let path = EntityPath::from(entity);
+        self.recording
+            .iter_physical_chunks()
+            .map(|c| &**c)
+            .filter(move |c| !c.is_static() && *c.entity_path() == path)
+    }
+
+    /// Rows of `component` on `entity`: `(step, row id, chunk, row index within the component)`,
+    /// sorted by step then row id (log order).
+    fn rows<T>(
+        &self,
+        entity: &str,
+        component: ComponentIdentifier,
+        mut take: impl FnMut(&Chunk) -> Vec<T>,
+    ) -> Vec<(i64, T)> {
+        let mut out: Vec<(i64, RowId, T)> = Vec::new();
+        for chunk in self.temporal_chunks(entity) {
+            let values = take(chunk);
+            let indices = chunk.iter_component_indices(TimelineName::from(TIMELINE_STEP), component);
+            out.extend(indices.zip(values).map(|((t, row), v)| (t.as_i64(), row, v)));
+        }
+        out.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        out.into_iter().map(|(t, _, v)| (t, v)).collect()
+    }
+
+    /// `(step, value)` of a scalar series (first instance of each row).
+    pub fn scalars(&self, entity: &str) -> Vec<(i64, f64)> {
+        let comp = Scalars::descriptor_scalars().component;
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<f64>(comp).map(|s| s.first().copied().unwrap_or(f64::NAN)).collect()
+        })
+    }
+
+    /// `(step, text)` of a `TextLog` entity.
+    pub fn texts(&self, entity: &str) -> Vec<(i64, String)> {
+        let comp = TextLog::descriptor_text().component;
+        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n")).collect())
+    }
+
+    /// `(step, TextLog level)` of a `TextLog` entity.
+    pub fn text_levels(&self, entity: &str) -> Vec<(i64, String)> {
+        let comp = TextLog::descriptor_level().component;
+        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(",")).collect())
+    }
+
+    /// `(step, state)` of a `StateChange` lane (empty string for a reset).
+    pub fn states(&self, entity: &str) -> Vec<(i64, String)> {
+        let comp = StateChange::descriptor_state().component;
+        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(",")).collect())
+    }
+
+    /// `(step, instance count)` of every row of `component` on `entity`.
+    pub fn instance_counts(&self, entity: &str, component: ComponentIdentifier) -> Vec<(i64, usize)> {
+        self.rows(entity, component, |c| {
+            c.iter_component_offsets(component).map(|span| span.len).collect()
+        })
+    }
+
+    /// `(step, translation)` of the world poses logged for a body entity.
+    pub fn translations(&self, entity: &str) -> Vec<(i64, [f32; 3])> {
+        let comp = Transform3D::descriptor_translation().component;
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<[f32; 3]>(comp)
+                .map(|s| s.first().copied().unwrap_or([f32::NAN; 3]))
+                .collect()
+        })
+    }
+
+    fn static_property<T>(
+        &self,
+        property: &str,
+        field: &'static str,
+        take: impl Fn(&Chunk, ComponentIdentifier) -> Vec<T>,
+    ) -> Option<T> {
+        let path = EntityPath::properties().join(&EntityPath::from(property));
+        let comp = ComponentIdentifier::from(field);
+        let mut best: Option<(RowId, T)> = None;
+        for chunk in self.recording.iter_physical_chunks() {
+            if !chunk.is_static() || *chunk.entity_path() != path {
+                continue;
+            }
+            let rows = chunk.iter_component_indices(TimelineName::from(TIMELINE_STEP), comp);
+            for ((_, row), v) in rows.zip(take(chunk, comp)) {
+                if best.as_ref().is_none_or(|(r, _)| row > *r) {
+                    best = Some((row, v));
+                }
+            }
+        }
+        best.map(|(_, v)| v)
+    }
+
+    /// The `complete` flag: `Some(true)` only if the recorder was finished with `complete = true`.
+    pub fn complete(&self) -> Option<bool> {
+        self.static_property(PROPERTY_RUN, "complete", |c, comp| {
+            c.iter_slices::<bool>(comp).filter_map(|s| s.iter().next()).collect()
+        })
+    }
+
+    /// A text field of the `arns` property (`scenario_name`, `scenario_json`, `program_version`,
+    /// `mujoco_version`).
+    pub fn meta_text(&self, field: &'static str) -> Option<String> {
+        self.static_property(PROPERTY_META, field, |c, comp| {
+            c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n")).collect()
+        })
+    }
+
+    /// A scalar field of the `arns` property (`timestep_s`, `pose_rate_hz`, …).
+    pub fn meta_scalar(&self, field: &'static str) -> Option<f64> {
+        self.static_property(PROPERTY_META, field, |c, comp| {
+            c.iter_slices::<f64>(comp).map(|s| s.first().copied().unwrap_or(f64::NAN)).collect()
+        })
+    }
+}

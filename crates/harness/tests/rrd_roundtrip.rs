@@ -1,0 +1,481 @@
+//! Round trip: a synthetic run written by `RerunRecorder` and read back with Rerun's own
+//! decoder (`ChunkStore::from_rrd_reader`) holds what was written.
+
+use std::path::{Path, PathBuf};
+
+use harness::record::rerun::{
+    self as rr, readback, BodyGeoms, Geom, GeomKind, RecordingMeta, RerunRecorder, SceneGeometry,
+};
+use harness::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
+
+/// Counts heap allocations made by the current thread (the recorder's own background threads
+/// are not counted: only what the control loop's thread pays).
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCS_ON_THIS_THREAD: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
+// `Cell` (no allocation, no re-entrancy).
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCS_ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new: usize) -> *mut u8 {
+        let _ = ALLOCS_ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { std::alloc::System.realloc(ptr, layout, new) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: same contract as ours.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn allocs_on_this_thread() -> u64 {
+    ALLOCS_ON_THIS_THREAD.with(std::cell::Cell::get)
+}
+
+const DT_S: f64 = 0.001;
+const STEPS: u64 = 2500;
+const POSE_RATE_HZ: f64 = 60.0;
+const JOINTS: [&str; 3] = ["j1", "j2", "j3"];
+const BODIES: [&str; 3] = ["upper_arm", "forearm", "fingertip"];
+
+fn out_path(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("arns-rrd-roundtrip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn meta() -> RecordingMeta {
+    RecordingMeta {
+        scenario_name: "synthetic_press".into(),
+        scenario_json: r#"{"name":"synthetic_press","duration_s":2.5}"#.into(),
+        program_version: "arns 0.1.0 (test)".into(),
+        mujoco_version: "2.2.2".into(),
+        timestep_s: DT_S,
+        joint_names: JOINTS.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+fn geom(name: &str, kind: GeomKind, size: [f64; 3]) -> Geom {
+    Geom {
+        name: name.into(),
+        kind,
+        size,
+        pos_in_body: [0.0, 0.0, 0.1],
+        quat_in_body_wxyz: [1.0, 0.0, 0.0, 0.0],
+        rgba: [0.8, 0.5, 0.2, 1.0],
+    }
+}
+
+/// Three moving bodies (ids 1..=3; id 0 is the world) with one geom of each kind between them.
+fn scene() -> SceneGeometry {
+    SceneGeometry {
+        bodies: vec![
+            BodyGeoms {
+                body_id: 1,
+                name: BODIES[0].into(),
+                geoms: vec![
+                    geom("link", GeomKind::Capsule, [0.05, 0.15, 0.0]),
+                    geom("base", GeomKind::Cylinder, [0.07, 0.02, 0.0]),
+                ],
+            },
+            BodyGeoms {
+                body_id: 2,
+                name: BODIES[1].into(),
+                geoms: vec![
+                    geom("link", GeomKind::Box, [0.03, 0.03, 0.12]),
+                    geom("floor_marker", GeomKind::Plane, [0.0, 0.0, 0.1]),
+                ],
+            },
+            BodyGeoms {
+                body_id: 3,
+                name: BODIES[2].into(),
+                geoms: vec![
+                    geom("pad", GeomKind::Ellipsoid, [0.01, 0.01, 0.006]),
+                    geom("tip", GeomKind::Sphere, [0.008, 0.0, 0.0]),
+                ],
+            },
+        ],
+    }
+}
+
+/// Hand-made mechanical class sequence: I for 0.5 s, II, III, then IV from 1.5 s.
+fn pain_class(k: u64) -> u8 {
+    match k {
+        0..500 => 1,
+        500..1000 => 2,
+        1000..1500 => 3,
+        _ => 4,
+    }
+}
+
+fn thermal_class(k: u64) -> u8 {
+    if k < 1800 { 1 } else { 2 }
+}
+
+fn in_contact(k: u64) -> bool {
+    (600..1200).contains(&k) || (1800..2100).contains(&k)
+}
+
+fn events() -> Vec<Event> {
+    let at = |step: u64, kind| Event { step, t_s: step as f64 * DT_S, kind };
+    vec![
+        at(0, EventKind::Note("press starts".into())),
+        at(500, EventKind::Transition { channel: Channel::Mechanical, from: 1, to: 2 }),
+        at(1500, EventKind::Transition { channel: Channel::Mechanical, from: 3, to: 4 }),
+        at(2000, EventKind::Warning("contact chattering".into())),
+    ]
+}
+
+/// Writes `steps` steps (and the events up to there); returns the recorder unfinished.
+fn write_run(path: &Path, steps: u64) -> RerunRecorder {
+    write_run_counting(path, steps, 0..0).0
+}
+
+/// As [`write_run`], also counting this thread's allocations inside `record_step` for the
+/// steps in `counted`.
+fn write_run_counting(
+    path: &Path,
+    steps: u64,
+    counted: std::ops::Range<u64>,
+) -> (RerunRecorder, u64) {
+    let mut allocs = 0;
+    let mut rec = RerunRecorder::create(path, &meta(), &scene(), POSE_RATE_HZ).unwrap();
+    let evs = events();
+    let n = JOINTS.len();
+    let mut q = vec![0.0; n];
+    let mut xpos = vec![0.0; 4 * 3];
+    let mut xquat = vec![0.0; 4 * 4];
+    for k in 0..steps {
+        let t = k as f64 * DT_S;
+        for (j, qj) in q.iter_mut().enumerate() {
+            *qj = (t + j as f64).sin();
+        }
+        for b in 0..4 {
+            xpos[3 * b..3 * b + 3].copy_from_slice(&[0.1 * b as f64, 0.0, 0.3 * b as f64 + t]);
+            let half = 0.5 * t;
+            xquat[4 * b..4 * b + 4].copy_from_slice(&[half.cos(), 0.0, 0.0, half.sin()]);
+        }
+        let contact = in_contact(k).then_some(ContactViz {
+            point_in_world: [0.5, 0.0, 0.2],
+            force_in_world: [0.0, 0.0, -5.0],
+        });
+        let r = StepRecord {
+            step: k,
+            t_s: t,
+            depth_m: if contact.is_some() { 0.002 } else { 0.0 },
+            force_n: if contact.is_some() { 5.0 } else { 0.0 },
+            stress_pa: 1.0e4,
+            t_ac: 100.0,
+            p_sigma: 0.1,
+            r_delta: 0.2,
+            r_eff: 0.3,
+            r_v: 0.4,
+            xi: 0.5,
+            pain_class: pain_class(k),
+            thermal_class: thermal_class(k),
+            q: &q,
+            q_d: &q,
+            k_d: &q,
+            tau_ff: &q,
+            tau: &q,
+            saturated: 0,
+            contact,
+            xpos: &xpos,
+            xquat: &xquat,
+        };
+        let before = allocs_on_this_thread();
+        rec.record_step(&r).unwrap();
+        if counted.contains(&k) {
+            allocs += allocs_on_this_thread() - before;
+        }
+        for ev in evs.iter().filter(|e| e.step == k) {
+            rec.record_event(ev).unwrap();
+        }
+    }
+    (rec, allocs)
+}
+
+fn expected_event_texts(steps: u64) -> Vec<(i64, String)> {
+    events()
+        .iter()
+        .filter(|e| e.step < steps)
+        .map(|e| (e.step as i64, rr::event_text_and_level(&e.kind).0))
+        .collect()
+}
+
+#[test]
+fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
+    let path = out_path("complete.rrd");
+    let mut rec = write_run(&path, STEPS);
+    rec.finish(true).unwrap();
+    drop(rec);
+
+    let rrd = readback::open(&path).unwrap();
+    assert_eq!(rrd.application_id, rr::APPLICATION_ID);
+    assert_eq!(rrd.recording_id, rr::recording_id_for(&meta()));
+    assert_eq!(rrd.blueprint_application_id.as_deref(), Some(rr::APPLICATION_ID));
+
+    // Entity paths.
+    let paths = rrd.entity_paths();
+    let mut expected: Vec<String> = vec![
+        "world".into(),
+        rr::ENTITY_CONTACT_POINT.into(),
+        rr::ENTITY_CONTACT_FORCE.into(),
+        rr::ENTITY_PAIN_CLASS.into(),
+        rr::ENTITY_THERMAL_CLASS.into(),
+        rr::ENTITY_PAIN_LANE.into(),
+        rr::ENTITY_THERMAL_LANE.into(),
+        rr::ENTITY_EVENTS.into(),
+        "signals/safety/saturated".into(),
+        "signals/thermal/t_ac".into(),
+    ];
+    for s in ["p_sigma", "r_delta", "r_eff", "r_v", "xi"] {
+        expected.push(format!("signals/spikes/{s}"));
+    }
+    for s in ["depth_m", "force_n", "stress_pa"] {
+        expected.push(format!("signals/contact/{s}"));
+    }
+    for j in JOINTS {
+        for g in ["joints/q", "joints/q_d", "stiffness/k_d", "torque/tau_ff", "torque/tau"] {
+            expected.push(format!("signals/{g}/{j}"));
+        }
+    }
+    for b in scene().bodies {
+        expected.push(format!("world/bodies/{}", b.name));
+        for g in b.geoms {
+            expected.push(format!("world/bodies/{}/{}", b.name, g.name));
+        }
+    }
+    let missing: Vec<_> = expected.iter().filter(|p| !paths.contains(*p)).collect();
+    assert!(missing.is_empty(), "missing entities {missing:?}; present: {paths:?}");
+
+    // One pain-class sample per control step, equal to what was written, in order.
+    let classes = readback::read_pain_classes(&path).unwrap();
+    let want: Vec<(i64, f64)> = (0..STEPS).map(|k| (k as i64, f64::from(pain_class(k)))).collect();
+    assert_eq!(classes.len(), STEPS as usize);
+    assert_eq!(classes, want);
+    let thermal = rrd.scalars(rr::ENTITY_THERMAL_CLASS);
+    let want: Vec<(i64, f64)> =
+        (0..STEPS).map(|k| (k as i64, f64::from(thermal_class(k)))).collect();
+    assert_eq!(thermal, want);
+    // A per-joint series has every step too.
+    let q1 = rrd.scalars("signals/joints/q/j2");
+    assert_eq!(q1.len(), STEPS as usize);
+    assert!((q1[1234].1 - (1.234f64 + 1.0).sin()).abs() < 1e-12);
+
+    // Event log lines: exactly the transitions and notes written, in order, with levels.
+    assert_eq!(readback::read_event_texts(&path).unwrap(), expected_event_texts(STEPS));
+    assert_eq!(
+        rrd.text_levels(rr::ENTITY_EVENTS).into_iter().map(|(_, l)| l).collect::<Vec<_>>(),
+        ["INFO", "INFO", "ERROR", "WARN"]
+    );
+
+    // State lanes: one change per class change.
+    let lane = rrd.states(rr::ENTITY_PAIN_LANE);
+    let lanes = |v: &[(i64, &str)]| -> Vec<(i64, String)> {
+        v.iter().map(|(s, c)| (*s, c.to_string())).collect()
+    };
+    assert_eq!(lane, lanes(&[(0, "I"), (500, "II"), (1000, "III"), (1500, "IV")]));
+    assert_eq!(rrd.states(rr::ENTITY_THERMAL_LANE), lanes(&[(0, "I"), (1800, "II")]));
+
+    // Poses at 60 Hz of simulated time, not every step: 2.5 s × 60 = 150 (t = 0 included).
+    let duration_s = STEPS as f64 * DT_S;
+    for b in BODIES {
+        let poses = rrd.translations(&format!("world/bodies/{b}"));
+        let expect = duration_s * POSE_RATE_HZ;
+        assert!(
+            (poses.len() as f64 - expect).abs() <= 1.0,
+            "{b}: {} poses, expected ≈ {expect}",
+            poses.len()
+        );
+        // Consecutive poses are 1/60 s apart (16 or 17 steps at 1 kHz).
+        assert!(poses.windows(2).all(|w| (16..=17).contains(&(w[1].0 - w[0].0))));
+    }
+
+    // Contact point: drawn while in contact, emptied when each contact ends.
+    let counts = rrd.instance_counts(
+        rr::ENTITY_CONTACT_POINT,
+        rerun::Points3D::descriptor_positions().component,
+    );
+    let ends: Vec<i64> = counts.iter().filter(|(_, n)| *n == 0).map(|(s, _)| *s).collect();
+    assert_eq!(ends, [1200, 2100]);
+    assert_eq!(counts.first(), Some(&(600, 1)));
+    assert!(counts.iter().all(|(s, n)| (*n == 1) == in_contact(*s as u64)));
+
+    // Properties.
+    assert_eq!(rrd.complete(), Some(true));
+    assert_eq!(rrd.meta_text("scenario_name").as_deref(), Some("synthetic_press"));
+    assert_eq!(rrd.meta_text("scenario_json"), Some(meta().scenario_json));
+    assert_eq!(rrd.meta_text("mujoco_version").as_deref(), Some("2.2.2"));
+    assert_eq!(rrd.meta_scalar("timestep_s"), Some(DT_S));
+
+    // Only the two simulation timelines: no wall-clock log_time.
+    let want: std::collections::BTreeSet<String> =
+        [rr::TIMELINE_SIM_TIME.to_owned(), rr::TIMELINE_STEP.to_owned()].into();
+    assert_eq!(rrd.timeline_names(), want);
+}
+
+#[test]
+fn run_finished_incomplete_is_readable_and_marked_incomplete() {
+    let path = out_path("incomplete.rrd");
+    let steps = 1234; // not a multiple of the batch size: the partial buffer must be flushed
+    let mut rec = write_run(&path, steps);
+    rec.finish(false).unwrap();
+    // A second finish is a no-op.
+    rec.finish(true).unwrap();
+    drop(rec);
+
+    let rrd = readback::open(&path).unwrap();
+    assert_eq!(rrd.complete(), Some(false));
+    let classes = readback::read_pain_classes(&path).unwrap();
+    assert_eq!(classes.len(), steps as usize);
+    assert_eq!(classes.last(), Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1)))));
+    assert_eq!(readback::read_event_texts(&path).unwrap(), expected_event_texts(steps));
+}
+
+#[test]
+fn recorder_dropped_without_finish_leaves_a_readable_incomplete_file() {
+    let path = out_path("dropped.rrd");
+    drop(write_run(&path, 777));
+    let rrd = readback::open(&path).unwrap();
+    assert_eq!(rrd.complete(), Some(false));
+    assert_eq!(rrd.scalars(rr::ENTITY_PAIN_CLASS).len(), 777);
+}
+
+#[test]
+fn two_identical_runs_record_the_same_content() {
+    let (a, b) = (out_path("same_a.rrd"), out_path("same_b.rrd"));
+    for p in [&a, &b] {
+        let mut rec = write_run(p, 1500);
+        rec.finish(true).unwrap();
+    }
+    let (ra, rb) = (readback::open(&a).unwrap(), readback::open(&b).unwrap());
+    assert_eq!(ra.recording_id, rb.recording_id);
+    assert_eq!(ra.entity_paths(), rb.entity_paths());
+    for e in ra.entity_paths() {
+        assert_eq!(ra.scalars(&e), rb.scalars(&e), "{e}");
+        assert_eq!(ra.translations(&e), rb.translations(&e), "{e}");
+    }
+    assert_eq!(ra.texts(rr::ENTITY_EVENTS), rb.texts(rr::ENTITY_EVENTS));
+}
+
+#[test]
+fn record_step_does_not_allocate_between_batched_sends() {
+    // Steps 1..=998 lie inside the first batch (the send happens on the 1000th step) and
+    // include a class change (500), 60 Hz poses, a contact start (600).
+    let before = allocs_on_this_thread();
+    std::hint::black_box(vec![1u8; 16]);
+    assert!(allocs_on_this_thread() > before, "the allocation counter counts");
+    let path = out_path("alloc.rrd");
+    let (mut rec, allocs) = write_run_counting(&path, 1100, 1..999);
+    assert_eq!(allocs, 0, "record_step allocated {allocs} times between sends");
+    rec.finish(true).unwrap();
+}
+
+#[test]
+fn short_joint_slices_are_rejected_not_recorded() {
+    let path = out_path("short.rrd");
+    let mut rec = RerunRecorder::create(&path, &meta(), &scene(), POSE_RATE_HZ).unwrap();
+    let q = [0.0; 2]; // the recording has 3 joints
+    let x = [0.0; 16];
+    let r = StepRecord {
+        step: 0,
+        t_s: 0.0,
+        depth_m: 0.0,
+        force_n: 0.0,
+        stress_pa: 0.0,
+        t_ac: 0.0,
+        p_sigma: 0.0,
+        r_delta: 0.0,
+        r_eff: 0.0,
+        r_v: 0.0,
+        xi: 0.0,
+        pain_class: 1,
+        thermal_class: 1,
+        q: &q,
+        q_d: &q,
+        k_d: &q,
+        tau_ff: &q,
+        tau: &q,
+        saturated: 0,
+        contact: None,
+        xpos: &x,
+        xquat: &x,
+    };
+    let err = rec.record_step(&r).unwrap_err();
+    assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    rec.finish(false).unwrap();
+}
+
+/// Recorder cost per control step (7 joints, 8 bodies, 60 Hz poses): run with
+/// `cargo test --release -p arns-harness --test rrd_roundtrip -- --ignored --nocapture`.
+#[test]
+#[ignore = "timing, not a check"]
+fn overhead_per_step() {
+    let path = out_path("overhead.rrd");
+    let n = 7;
+    let joint_names: Vec<String> = (1..=n).map(|j| format!("lwr_joint_{j}")).collect();
+    let meta = RecordingMeta { joint_names, ..meta() };
+    let scene = SceneGeometry {
+        bodies: (1..=8)
+            .map(|b| BodyGeoms {
+                body_id: b,
+                name: format!("link{b}"),
+                geoms: vec![geom("g", GeomKind::Capsule, [0.05, 0.1, 0.0])],
+            })
+            .collect(),
+    };
+    let steps = 60_000u64;
+    let q = vec![0.1; n];
+    let xpos = vec![0.2; 9 * 3];
+    let xquat = vec![0.5; 9 * 4];
+    let mut rec = RerunRecorder::create(&path, &meta, &scene, POSE_RATE_HZ).unwrap();
+    let start = std::time::Instant::now();
+    for k in 0..steps {
+        let r = StepRecord {
+            step: k,
+            t_s: k as f64 * DT_S,
+            depth_m: 0.001,
+            force_n: 3.0,
+            stress_pa: 1e4,
+            t_ac: 1.0,
+            p_sigma: 0.1,
+            r_delta: 0.1,
+            r_eff: 0.1,
+            r_v: 0.1,
+            xi: 0.1,
+            pain_class: 1 + (k / 15_000) as u8,
+            thermal_class: 1,
+            q: &q,
+            q_d: &q,
+            k_d: &q,
+            tau_ff: &q,
+            tau: &q,
+            saturated: 0,
+            contact: Some(ContactViz { point_in_world: [0.0; 3], force_in_world: [0.0, 0.0, 1.0] }),
+            xpos: &xpos,
+            xquat: &xquat,
+        };
+        rec.record_step(&r).unwrap();
+    }
+    let logged = start.elapsed();
+    rec.finish(true).unwrap();
+    let total = start.elapsed();
+    let size = std::fs::metadata(&path).unwrap().len();
+    println!(
+        "{steps} steps: record_step {:.2} µs/step, incl. finish {:.2} µs/step, file {:.1} MB",
+        logged.as_secs_f64() * 1e6 / steps as f64,
+        total.as_secs_f64() * 1e6 / steps as f64,
+        size as f64 / 1e6
+    );
+}
