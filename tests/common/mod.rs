@@ -1,0 +1,42 @@
+//! Shared helpers for the root package's integration tests.
+#![allow(dead_code)]
+
+use harness::catalog::{Catalog, Loaded};
+use harness::record::Recorder;
+use harness::run::{self, Prepared, RunOptions, Summary};
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
+}
+
+/// The same catalog the binary embeds.
+pub const CATALOG: Catalog = Catalog { models: embedded::MODELS, scenarios: embedded::SCENARIOS };
+
+/// Load an embedded scenario (panics with the message: tests only).
+pub fn load(name: &str) -> Loaded {
+    CATALOG.load_scenario(name).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Run a loaded scenario with the given recorders.
+pub fn run_loaded(loaded: Loaded, recorders: &mut [&mut dyn Recorder]) -> Summary {
+    let prep = Prepared::new(&CATALOG, loaded).unwrap_or_else(|e| panic!("{e}"));
+    run::run(&prep, recorders, &RunOptions::default()).expect("recorders")
+}
+
+/// Run an embedded scenario with no recorders.
+pub fn run_named(name: &str) -> Summary {
+    run_loaded(load(name), &mut [])
+}
+
+/// The `arns` binary built for these tests.
+pub fn arns() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_arns"))
+}
+
+/// A fresh scratch directory under the target dir.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("arns-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}

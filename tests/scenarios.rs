@@ -1,0 +1,169 @@
+//! Each embedded scenario does what its description says: asserted on the behaviour (pain
+//! classes, retraction angles, stiffness), not only against its golden.
+
+mod common;
+
+use harness::record::csv::CsvRecorder;
+use harness::record::Channel;
+use harness::run::{Summary, Transition};
+
+/// Classes of one channel reached between returns to class I, e.g. I→II→I→II→III→I gives
+/// [2, 3]: a rise through II to III within one contact is one episode peaking at III.
+fn episode_peaks(transitions: &[Transition], channel: Channel) -> Vec<u8> {
+    let mut peaks = Vec::new();
+    let mut current: Option<u8> = None;
+    for t in transitions.iter().filter(|t| t.channel == channel) {
+        if t.to == 1 {
+            if let Some(p) = current.take() {
+                peaks.push(p);
+            }
+        } else {
+            current = Some(current.map_or(t.to, |p| p.max(t.to)));
+        }
+    }
+    if let Some(p) = current {
+        peaks.push(p);
+    }
+    peaks
+}
+
+/// Run a scenario writing a CSV; return the summary and the parsed rows (header → column).
+fn run_with_csv(name: &str) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
+    let dir = common::scratch(name);
+    let path = dir.join("trace.csv");
+    let loaded = common::load(name);
+    let mut csv = CsvRecorder::create(&path, loaded.scenario.robot.joints.len()).expect("csv");
+    let summary = common::run_loaded(loaded, &mut [&mut csv]);
+    let text = std::fs::read_to_string(&path).expect("csv written");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().expect("header").split(',').map(str::to_owned).collect();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().expect("number")).collect()).collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    (summary, header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn finger_press_visits_light_moderate_severe_and_latches_severe() {
+    let s = common::run_named("finger-press");
+    assert!(s.complete);
+    assert_eq!(episode_peaks(&s.transitions, Channel::Mechanical), vec![2, 3, 4], "{:?}", s.transitions);
+    // I → … → I → … → I → … → IV: two returns to class I, then IV is never left.
+    let back_to_one = s.transitions.iter().filter(|t| t.channel == Channel::Mechanical && t.to == 1).count();
+    assert_eq!(back_to_one, 2);
+    assert_eq!(s.final_pain_class, 4);
+    assert!(s.transitions.iter().all(|t| t.channel == Channel::Mechanical), "no thermal event expected");
+}
+
+#[test]
+fn finger_press_retracts_in_ii_and_iii_and_is_passive_in_iv() {
+    let (s, h, rows) = run_with_csv("finger-press");
+    let (t, pain, qd2, kd2, q2) = (col(&h, "t"), col(&h, "pain_class"), col(&h, "qd_2"), col(&h, "kd_2"), col(&h, "q_2"));
+    let task_q2 = rows[0][qd2]; // the home keyframe's 0.523599 rad ≈ 30°
+    let max_retract = |class: f64| {
+        rows.iter().filter(|r| r[pain] == class).map(|r| (task_q2 - r[qd2]).abs()).fold(0.0, f64::max)
+    };
+    let (ret2, ret3) = (max_retract(2.0), max_retract(3.0));
+    assert!(ret2 > 0.2f64.to_radians(), "class II must move the equilibrium of joint 2: {ret2}");
+    assert!(ret3 > ret2, "class III retracts farther than class II: {ret3} vs {ret2}");
+    // Back in class I between presses the task pose is restored exactly.
+    let t_iv = s.transitions.iter().find(|t| t.to == 4).expect("IV").t;
+    for r in rows.iter().filter(|r| r[pain] == 1.0 && r[t] < t_iv) {
+        assert!((r[qd2] - task_q2).abs() < 1e-9, "q_d back at the task in class I at t = {}", r[t]);
+    }
+    // Class IV: stiffness off (gravity compensation + damping only) and stays so.
+    for r in rows.iter().filter(|r| r[t] > t_iv + 0.01) {
+        assert_eq!(r[pain], 4.0);
+        assert_eq!(r[kd2], 0.0);
+    }
+    let last = rows.last().expect("rows");
+    assert!(last[q2].is_finite());
+}
+
+#[test]
+fn hot_cup_fires_thermal_class_once_and_retracts_five_degrees_per_joint() {
+    let (s, h, rows) = run_with_csv("hot-cup");
+    let thermal: Vec<_> = s.transitions.iter().filter(|t| t.channel == Channel::Thermal).collect();
+    assert_eq!(thermal.len(), 2, "{:?}", s.transitions);
+    assert_eq!((thermal[0].from, thermal[0].to, thermal[1].from, thermal[1].to), (1, 2, 2, 1));
+    // 4 s hold after T_AC falls back below H before recovery.
+    assert!(thermal[1].t - thermal[0].t >= 4.0, "{:?}", thermal);
+    assert!(s.transitions.iter().all(|t| t.channel == Channel::Thermal), "a light touch causes no mechanical pain");
+    for j in 0..7 {
+        let c = col(&h, &format!("qd_{}", j + 1));
+        let home_deg = &rows[0][c].to_degrees(); // the home keyframe: [0, 30, 0, −50, 0, 10, 0]°
+        let max = rows.iter().map(|r| (r[c].to_degrees() - home_deg).abs()).fold(0.0, f64::max);
+        assert!((max - 5.0).abs() <= 0.5, "joint {} retracted {max}° (expected 5 ± 0.5°)", j + 1);
+        let last = rows.last().expect("rows")[c].to_degrees();
+        assert!((last - home_deg).abs() < 1e-6, "joint {} recovered to the task: {last}", j + 1);
+    }
+}
+
+#[test]
+fn cup_at_25_celsius_touched_the_same_way_causes_nothing() {
+    let s = common::run_named("cup-25c");
+    assert!(s.complete);
+    assert!(s.transitions.is_empty(), "{:?}", s.transitions);
+    assert!(s.peak.depth_m > 0.0, "the cup must actually touch the fingertip");
+}
+
+#[test]
+fn finger_taps_raise_xi_and_stiffen_kd_until_contact_is_lost() {
+    let (_s, h, rows) = run_with_csv("finger-taps");
+    let (xi, kd2, depth) = (col(&h, "xi"), col(&h, "kd_2"), col(&h, "depth_m"));
+    let max_xi = rows.iter().map(|r| r[xi]).fold(0.0, f64::max);
+    let max_kd = rows.iter().map(|r| r[kd2]).fold(0.0, f64::max);
+    assert!(max_xi > 1.0, "ξ accumulates over taps: {max_xi}");
+    assert!(max_kd > 500.0 + 1.0, "K_d rises above K*: {max_kd}");
+    assert!(max_kd <= 1000.0, "K_d bounded by K_max: {max_kd}");
+    let last = rows.last().expect("rows");
+    assert_eq!(last[depth], 0.0, "contact is lost at the end");
+    assert!((last[kd2] - 500.0).abs() < 1e-9, "K_d relaxed back to K*");
+}
+
+#[test]
+fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
+    // Fig. 5 (0.4 m/s): δ_max ≈ 1.26 mm (Hertz, docs/calibration.md), r_max ≈ 10.
+    let (s5, h5, rows5) = run_with_csv("paper-fig5");
+    assert!((s5.peak.depth_m - 1.264e-3).abs() / 1.264e-3 < 0.05, "{}", s5.peak.depth_m);
+    let r = col(&h5, "r_delta");
+    let rmax = rows5.iter().map(|row| row[r]).fold(0.0, f64::max);
+    // r(δ) = π δ (2 r_c δ − δ²) ρ1 at δ = 1.264 mm, r_c = 0.1 m: ≈ 9.99.
+    assert!((rmax - 9.99).abs() < 0.5, "{rmax}");
+    // Fig. 7: q_d retracts (away from the object at +x, i.e. negative) and returns to 0.
+    let (_s7, h7, rows7) = run_with_csv("paper-fig7");
+    let qd = col(&h7, "qd_1");
+    let min_qd = rows7.iter().map(|row| row[qd]).fold(0.0, f64::min);
+    assert!(min_qd < -1e-3, "{min_qd}");
+    assert_eq!(rows7.last().expect("rows")[qd], 0.0);
+    // Fig. 8: K_d grows to K_max = 5500 N/m over the repeated contacts, never above.
+    let (_s8, h8, rows8) = run_with_csv("paper-fig8");
+    let kd = col(&h8, "kd_1");
+    let max_kd = rows8.iter().map(|row| row[kd]).fold(0.0, f64::max);
+    assert_eq!(max_kd, 5500.0);
+    // Fig. 9: the pain force pushes the robot away (negative) and decays to exactly 0.
+    let (_s9, h9, rows9) = run_with_csv("paper-fig9");
+    let tff = col(&h9, "tauff_1");
+    assert!(rows9.iter().map(|row| row[tff]).fold(0.0, f64::min) < -10.0);
+    assert!(rows9.iter().all(|row| row[tff] <= 0.0));
+}
+
+#[test]
+fn two_runs_give_byte_identical_csv_and_summary() {
+    let run = || {
+        let dir = common::scratch("det");
+        let path = dir.join("t.csv");
+        let mut csv = CsvRecorder::create(&path, 7).expect("csv");
+        let s = common::run_loaded(common::load("finger-taps"), &mut [&mut csv]);
+        let bytes = std::fs::read(&path).expect("csv");
+        let _ = std::fs::remove_dir_all(&dir);
+        (bytes, serde_json::to_string(&s).expect("json"))
+    };
+    let (a, sa) = run();
+    let (b, sb) = run();
+    assert!(a == b, "CSV differs between identical runs");
+    assert_eq!(sa, sb);
+}
