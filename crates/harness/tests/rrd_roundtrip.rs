@@ -48,8 +48,9 @@ const POSE_RATE_HZ: f64 = 60.0;
 const JOINTS: [&str; 3] = ["j1", "j2", "j3"];
 const BODIES: [&str; 3] = ["upper_arm", "forearm", "fingertip"];
 
+/// Output files stay for inspection (`rerun rrd verify|print`) under the target's tmp dir.
 fn out_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("arns-rrd-roundtrip-{}", std::process::id()));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rrd_roundtrip");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
@@ -119,7 +120,11 @@ fn pain_class(k: u64) -> u8 {
 }
 
 fn thermal_class(k: u64) -> u8 {
-    if k < 1800 { 1 } else { 2 }
+    if k < 1800 {
+        1
+    } else {
+        2
+    }
 }
 
 fn in_contact(k: u64) -> bool {
@@ -127,11 +132,29 @@ fn in_contact(k: u64) -> bool {
 }
 
 fn events() -> Vec<Event> {
-    let at = |step: u64, kind| Event { step, t_s: step as f64 * DT_S, kind };
+    let at = |step: u64, kind| Event {
+        step,
+        t_s: step as f64 * DT_S,
+        kind,
+    };
     vec![
         at(0, EventKind::Note("press starts".into())),
-        at(500, EventKind::Transition { channel: Channel::Mechanical, from: 1, to: 2 }),
-        at(1500, EventKind::Transition { channel: Channel::Mechanical, from: 3, to: 4 }),
+        at(
+            500,
+            EventKind::Transition {
+                channel: Channel::Mechanical,
+                from: 1,
+                to: 2,
+            },
+        ),
+        at(
+            1500,
+            EventKind::Transition {
+                channel: Channel::Mechanical,
+                from: 3,
+                to: 4,
+            },
+        ),
         at(2000, EventKind::Warning("contact chattering".into())),
     ]
 }
@@ -223,7 +246,10 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     let rrd = readback::open(&path).unwrap();
     assert_eq!(rrd.application_id, rr::APPLICATION_ID);
     assert_eq!(rrd.recording_id, rr::recording_id_for(&meta()));
-    assert_eq!(rrd.blueprint_application_id.as_deref(), Some(rr::APPLICATION_ID));
+    assert_eq!(
+        rrd.blueprint_application_id.as_deref(),
+        Some(rr::APPLICATION_ID)
+    );
 
     // Entity paths.
     let paths = rrd.entity_paths();
@@ -246,7 +272,13 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         expected.push(format!("signals/contact/{s}"));
     }
     for j in JOINTS {
-        for g in ["joints/q", "joints/q_d", "stiffness/k_d", "torque/tau_ff", "torque/tau"] {
+        for g in [
+            "joints/q",
+            "joints/q_d",
+            "stiffness/k_d",
+            "torque/tau_ff",
+            "torque/tau",
+        ] {
             expected.push(format!("signals/{g}/{j}"));
         }
     }
@@ -257,16 +289,22 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         }
     }
     let missing: Vec<_> = expected.iter().filter(|p| !paths.contains(*p)).collect();
-    assert!(missing.is_empty(), "missing entities {missing:?}; present: {paths:?}");
+    assert!(
+        missing.is_empty(),
+        "missing entities {missing:?}; present: {paths:?}"
+    );
 
     // One pain-class sample per control step, equal to what was written, in order.
     let classes = readback::read_pain_classes(&path).unwrap();
-    let want: Vec<(i64, f64)> = (0..STEPS).map(|k| (k as i64, f64::from(pain_class(k)))).collect();
+    let want: Vec<(i64, f64)> = (0..STEPS)
+        .map(|k| (k as i64, f64::from(pain_class(k))))
+        .collect();
     assert_eq!(classes.len(), STEPS as usize);
     assert_eq!(classes, want);
     let thermal = rrd.scalars(rr::ENTITY_THERMAL_CLASS);
-    let want: Vec<(i64, f64)> =
-        (0..STEPS).map(|k| (k as i64, f64::from(thermal_class(k)))).collect();
+    let want: Vec<(i64, f64)> = (0..STEPS)
+        .map(|k| (k as i64, f64::from(thermal_class(k))))
+        .collect();
     assert_eq!(thermal, want);
     // A per-joint series has every step too.
     let q1 = rrd.scalars("signals/joints/q/j2");
@@ -274,9 +312,15 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     assert!((q1[1234].1 - (1.234f64 + 1.0).sin()).abs() < 1e-12);
 
     // Event log lines: exactly the transitions and notes written, in order, with levels.
-    assert_eq!(readback::read_event_texts(&path).unwrap(), expected_event_texts(STEPS));
     assert_eq!(
-        rrd.text_levels(rr::ENTITY_EVENTS).into_iter().map(|(_, l)| l).collect::<Vec<_>>(),
+        readback::read_event_texts(&path).unwrap(),
+        expected_event_texts(STEPS)
+    );
+    assert_eq!(
+        rrd.text_levels(rr::ENTITY_EVENTS)
+            .into_iter()
+            .map(|(_, l)| l)
+            .collect::<Vec<_>>(),
         ["INFO", "INFO", "ERROR", "WARN"]
     );
 
@@ -285,8 +329,14 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     let lanes = |v: &[(i64, &str)]| -> Vec<(i64, String)> {
         v.iter().map(|(s, c)| (*s, c.to_string())).collect()
     };
-    assert_eq!(lane, lanes(&[(0, "I"), (500, "II"), (1000, "III"), (1500, "IV")]));
-    assert_eq!(rrd.states(rr::ENTITY_THERMAL_LANE), lanes(&[(0, "I"), (1800, "II")]));
+    assert_eq!(
+        lane,
+        lanes(&[(0, "I"), (500, "II"), (1000, "III"), (1500, "IV")])
+    );
+    assert_eq!(
+        rrd.states(rr::ENTITY_THERMAL_LANE),
+        lanes(&[(0, "I"), (1800, "II")])
+    );
 
     // Poses at 60 Hz of simulated time, not every step: 2.5 s × 60 = 150 (t = 0 included).
     let duration_s = STEPS as f64 * DT_S;
@@ -299,7 +349,9 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
             poses.len()
         );
         // Consecutive poses are 1/60 s apart (16 or 17 steps at 1 kHz).
-        assert!(poses.windows(2).all(|w| (16..=17).contains(&(w[1].0 - w[0].0))));
+        assert!(poses
+            .windows(2)
+            .all(|w| (16..=17).contains(&(w[1].0 - w[0].0))));
     }
 
     // Contact point: drawn while in contact, emptied when each contact ends.
@@ -307,21 +359,33 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         rr::ENTITY_CONTACT_POINT,
         rerun::Points3D::descriptor_positions().component,
     );
-    let ends: Vec<i64> = counts.iter().filter(|(_, n)| *n == 0).map(|(s, _)| *s).collect();
+    let ends: Vec<i64> = counts
+        .iter()
+        .filter(|(_, n)| *n == 0)
+        .map(|(s, _)| *s)
+        .collect();
     assert_eq!(ends, [1200, 2100]);
     assert_eq!(counts.first(), Some(&(600, 1)));
-    assert!(counts.iter().all(|(s, n)| (*n == 1) == in_contact(*s as u64)));
+    assert!(counts
+        .iter()
+        .all(|(s, n)| (*n == 1) == in_contact(*s as u64)));
 
     // Properties.
     assert_eq!(rrd.complete(), Some(true));
-    assert_eq!(rrd.meta_text("scenario_name").as_deref(), Some("synthetic_press"));
+    assert_eq!(
+        rrd.meta_text("scenario_name").as_deref(),
+        Some("synthetic_press")
+    );
     assert_eq!(rrd.meta_text("scenario_json"), Some(meta().scenario_json));
     assert_eq!(rrd.meta_text("mujoco_version").as_deref(), Some("2.2.2"));
     assert_eq!(rrd.meta_scalar("timestep_s"), Some(DT_S));
 
     // Only the two simulation timelines: no wall-clock log_time.
-    let want: std::collections::BTreeSet<String> =
-        [rr::TIMELINE_SIM_TIME.to_owned(), rr::TIMELINE_STEP.to_owned()].into();
+    let want: std::collections::BTreeSet<String> = [
+        rr::TIMELINE_SIM_TIME.to_owned(),
+        rr::TIMELINE_STEP.to_owned(),
+    ]
+    .into();
     assert_eq!(rrd.timeline_names(), want);
 }
 
@@ -339,8 +403,14 @@ fn run_finished_incomplete_is_readable_and_marked_incomplete() {
     assert_eq!(rrd.complete(), Some(false));
     let classes = readback::read_pain_classes(&path).unwrap();
     assert_eq!(classes.len(), steps as usize);
-    assert_eq!(classes.last(), Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1)))));
-    assert_eq!(readback::read_event_texts(&path).unwrap(), expected_event_texts(steps));
+    assert_eq!(
+        classes.last(),
+        Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1))))
+    );
+    assert_eq!(
+        readback::read_event_texts(&path).unwrap(),
+        expected_event_texts(steps)
+    );
 }
 
 #[test]
@@ -375,10 +445,16 @@ fn record_step_does_not_allocate_between_batched_sends() {
     // include a class change (500), 60 Hz poses, a contact start (600).
     let before = allocs_on_this_thread();
     std::hint::black_box(vec![1u8; 16]);
-    assert!(allocs_on_this_thread() > before, "the allocation counter counts");
+    assert!(
+        allocs_on_this_thread() > before,
+        "the allocation counter counts"
+    );
     let path = out_path("alloc.rrd");
     let (mut rec, allocs) = write_run_counting(&path, 1100, 1..999);
-    assert_eq!(allocs, 0, "record_step allocated {allocs} times between sends");
+    assert_eq!(
+        allocs, 0,
+        "record_step allocated {allocs} times between sends"
+    );
     rec.finish(true).unwrap();
 }
 
@@ -425,7 +501,10 @@ fn overhead_per_step() {
     let path = out_path("overhead.rrd");
     let n = 7;
     let joint_names: Vec<String> = (1..=n).map(|j| format!("lwr_joint_{j}")).collect();
-    let meta = RecordingMeta { joint_names, ..meta() };
+    let meta = RecordingMeta {
+        joint_names,
+        ..meta()
+    };
     let scene = SceneGeometry {
         bodies: (1..=8)
             .map(|b| BodyGeoms {
@@ -462,7 +541,10 @@ fn overhead_per_step() {
             tau_ff: &q,
             tau: &q,
             saturated: 0,
-            contact: Some(ContactViz { point_in_world: [0.0; 3], force_in_world: [0.0, 0.0, 1.0] }),
+            contact: Some(ContactViz {
+                point_in_world: [0.0; 3],
+                force_in_world: [0.0, 0.0, 1.0],
+            }),
             xpos: &xpos,
             xquat: &xquat,
         };

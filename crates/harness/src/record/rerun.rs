@@ -95,6 +95,9 @@ pub enum RecordError {
     /// An argument is out of range (`what` says which).
     #[error("invalid recorder setting: {what}")]
     Invalid { what: String },
+    /// The file sink could not write everything out.
+    #[error("writing the rrd file: {message}")]
+    Sink { message: String },
     /// The recorder was already finished.
     #[error("recorder already finished")]
     Finished,
@@ -124,7 +127,9 @@ fn class_label(class: u8) -> &'static str {
 
 /// FNV-1a, 64 bit: a hash that is stable across Rust versions and platforms.
 fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// The deterministic recording id: `<scenario name>-<fnv1a64 of the resolved JSON, hex>`.
@@ -132,15 +137,21 @@ pub fn recording_id_for(meta: &RecordingMeta) -> String {
     let name: String = meta
         .scenario_name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
 }
 
 /// A palette of distinguishable colours (Tableau 10).
 const PALETTE: [u32; 10] = [
-    0x4E79A7FF, 0xF28E2BFF, 0xE15759FF, 0x76B7B2FF, 0x59A14FFF, 0xEDC948FF, 0xB07AA1FF,
-    0xFF9DA7FF, 0x9C755FFF, 0xBAB0ACFF,
+    0x4E79A7FF, 0xF28E2BFF, 0xE15759FF, 0x76B7B2FF, 0x59A14FFF, 0xEDC948FF, 0xB07AA1FF, 0xFF9DA7FF,
+    0x9C755FFF, 0xBAB0ACFF,
 ];
 
 fn palette(i: usize) -> Color {
@@ -290,10 +301,14 @@ impl RerunRecorder {
         pose_rate_hz: f64,
     ) -> Result<Self, RecordError> {
         if !(pose_rate_hz.is_finite() && pose_rate_hz > 0.0) {
-            return Err(RecordError::Invalid { what: format!("pose_rate_hz = {pose_rate_hz}") });
+            return Err(RecordError::Invalid {
+                what: format!("pose_rate_hz = {pose_rate_hz}"),
+            });
         }
         if !(meta.timestep_s.is_finite() && meta.timestep_s > 0.0) {
-            return Err(RecordError::Invalid { what: format!("timestep_s = {}", meta.timestep_s) });
+            return Err(RecordError::Invalid {
+                what: format!("timestep_s = {}", meta.timestep_s),
+            });
         }
         let stream = RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_id(recording_id_for(meta))
@@ -312,7 +327,10 @@ impl RerunRecorder {
             let mut style = SeriesLines::new()
                 .with_names([s.name.as_str()])
                 .with_colors([series_color(s, i)]);
-            if matches!(s.field, Field::PainClass | Field::ThermalClass | Field::Saturated) {
+            if matches!(
+                s.field,
+                Field::PainClass | Field::ThermalClass | Field::Saturated
+            ) {
                 style = style.with_interpolation_mode(InterpolationMode::StepAfter);
             }
             stream.log_static(s.path.clone(), &style)?;
@@ -340,13 +358,20 @@ impl RerunRecorder {
         let nb = scene.bodies.len();
         let series = series
             .into_iter()
-            .map(|s| Series { values: Vec::with_capacity(BATCH_STEPS), ..s })
+            .map(|s| Series {
+                values: Vec::with_capacity(BATCH_STEPS),
+                ..s
+            })
             .collect();
         Ok(Self {
             stream: Some(stream),
             n_joints: meta.joint_names.len(),
             body_ids: scene.bodies.iter().map(|b| b.body_id).collect(),
-            body_paths: scene.bodies.iter().map(|b| SceneGeometry::body_entity(&b.name)).collect(),
+            body_paths: scene
+                .bodies
+                .iter()
+                .map(|b| SceneGeometry::body_entity(&b.name))
+                .collect(),
             pose_rate_hz,
             next_pose_index: 0,
             in_contact: false,
@@ -356,8 +381,12 @@ impl RerunRecorder {
             poses: PoseBuffer {
                 steps: Vec::with_capacity(poses_per_batch),
                 times: Vec::with_capacity(poses_per_batch),
-                translations: (0..nb).map(|_| Vec::with_capacity(poses_per_batch)).collect(),
-                quaternions: (0..nb).map(|_| Vec::with_capacity(poses_per_batch)).collect(),
+                translations: (0..nb)
+                    .map(|_| Vec::with_capacity(poses_per_batch))
+                    .collect(),
+                quaternions: (0..nb)
+                    .map(|_| Vec::with_capacity(poses_per_batch))
+                    .collect(),
             },
             contact: ContactBuffer {
                 steps: Vec::with_capacity(contact_cap),
@@ -366,7 +395,10 @@ impl RerunRecorder {
                 points: Vec::with_capacity(contact_cap),
                 vectors: Vec::with_capacity(contact_cap),
             },
-            lanes: [LaneBuffer::new(ENTITY_PAIN_LANE), LaneBuffer::new(ENTITY_THERMAL_LANE)],
+            lanes: [
+                LaneBuffer::new(ENTITY_PAIN_LANE),
+                LaneBuffer::new(ENTITY_THERMAL_LANE),
+            ],
         })
     }
 
@@ -377,7 +409,10 @@ impl RerunRecorder {
     fn push_step(&mut self, rec: &StepRecord<'_>) -> Result<(), RecordError> {
         self.stream()?;
         let n = self.n_joints;
-        if [rec.q, rec.q_d, rec.k_d, rec.tau_ff, rec.tau].iter().any(|s| s.len() < n) {
+        if [rec.q, rec.q_d, rec.k_d, rec.tau_ff, rec.tau]
+            .iter()
+            .any(|s| s.len() < n)
+        {
             return Err(RecordError::ShortRecord {
                 what: format!("a joint slice has fewer than the {n} joints of the recording"),
             });
@@ -408,7 +443,9 @@ impl RerunRecorder {
                 b.times.push(t);
                 b.lengths.push(1);
                 b.points.push(scene::to_f32(c.point_in_world));
-                b.vectors.push(scene::to_f32(c.force_in_world.map(|f| f * FORCE_ARROW_M_PER_N)));
+                b.vectors.push(scene::to_f32(
+                    c.force_in_world.map(|f| f * FORCE_ARROW_M_PER_N),
+                ));
             }
             None if self.in_contact => {
                 let b = &mut self.contact;
@@ -423,7 +460,10 @@ impl RerunRecorder {
         let full = self.steps.len() >= BATCH_STEPS
             || self.poses.steps.len() == self.poses.steps.capacity()
             || self.contact.steps.len() == self.contact.steps.capacity()
-            || self.lanes.iter().any(|l| l.steps.len() == l.steps.capacity());
+            || self
+                .lanes
+                .iter()
+                .any(|l| l.steps.len() == l.steps.capacity());
         if full {
             self.flush()?;
         }
@@ -558,8 +598,8 @@ impl RerunRecorder {
         let marked = stream
             .send_property(PROPERTY_RUN, &run_property(complete && flushed.is_ok()))
             .map_err(RecordError::from);
-        let written = stream.flush_blocking().map_err(|e| RecordError::Invalid {
-            what: format!("flushing the file sink failed: {e}"),
+        let written = stream.flush_blocking().map_err(|e| RecordError::Sink {
+            message: e.to_string(),
         });
         // Dropping the last handle shuts the pipeline down and writes the footer.
         drop(stream);
@@ -585,7 +625,10 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
                 (Channel::Mechanical, 3) | (Channel::Thermal, 2..) => TextLogLevel::WARN,
                 _ => TextLogLevel::INFO,
             };
-            (format!("{name} pain {} → {}", class_label(*from), class_label(*to)), level)
+            (
+                format!("{name} pain {} → {}", class_label(*from), class_label(*to)),
+                level,
+            )
         }
         EventKind::Note(s) => (s.clone(), TextLogLevel::INFO),
         EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),
@@ -601,7 +644,12 @@ fn make_series(joints: &[String]) -> Vec<Series> {
             }
             _ => parts[parts.len() - 1].to_owned(),
         };
-        v.push(Series { path: path_of(parts), name, field, values: Vec::new() });
+        v.push(Series {
+            path: path_of(parts),
+            name,
+            field,
+            values: Vec::new(),
+        });
     };
     add(&["signals", "spikes", "p_sigma"], Field::PSigma);
     add(&["signals", "spikes", "r_delta"], Field::RDelta);
@@ -686,10 +734,7 @@ fn write_properties(
             .with_component::<Scalar>("timestep_s", [meta.timestep_s])
             .with_component::<Scalar>("pose_rate_hz", [pose_rate_hz])
             .with_component::<Scalar>("force_arrow_m_per_n", [FORCE_ARROW_M_PER_N])
-            .with_component::<Text>(
-                "joint_names",
-                meta.joint_names.iter().map(String::as_str),
-            ),
+            .with_component::<Text>("joint_names", meta.joint_names.iter().map(String::as_str)),
     )?;
     stream.send_property(PROPERTY_RUN, &run_property(false))?;
     Ok(())
@@ -697,8 +742,10 @@ fn write_properties(
 
 fn run_property(complete: bool) -> AnyValues {
     use ::rerun::external::arrow::array::BooleanArray;
-    AnyValues::default()
-        .with_component_from_data("complete", std::sync::Arc::new(BooleanArray::from(vec![complete])))
+    AnyValues::default().with_component_from_data(
+        "complete",
+        std::sync::Arc::new(BooleanArray::from(vec![complete])),
+    )
 }
 
 impl Recorder for RerunRecorder {

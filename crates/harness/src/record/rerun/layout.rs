@@ -1,22 +1,31 @@
 //! The blueprint sent with every recording, so the first view needs no arranging.
 
 use ::rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial3DView, StateTimelineView, TextLogView, TimePanel,
-    TimeSeriesView, Vertical,
+    Blueprint, ContainerLike, Horizontal, Spatial3DView, StateTimelineView, Tabs, TextLogView,
+    TimePanel, TimeSeriesView, Vertical,
 };
 
 use super::{ENTITY_EVENTS, TIMELINE_SIM_TIME};
 
 /// 3D view on the left; on the right, stacked: spiking state, contact, pain lanes, joints q/q_d,
 /// stiffness, torques, and at the bottom the event log beside thermal/safety/pain-class scalars.
+/// The contact group's three series differ by ~10⁷ in scale (m, N, Pa), so its slot holds one
+/// tab per series (force first) instead of one unreadable plot.
 pub(super) fn blueprint() -> Blueprint {
     let ts = |name: &str, origin: &str| -> ContainerLike {
         TimeSeriesView::new(name).with_origin(origin).into()
     };
     let right = Vertical::new([
         ts("Spiking state", "signals/spikes"),
-        ts("Contact (depth m, force N, stress Pa)", "signals/contact"),
-        StateTimelineView::new("Pain classes").with_origin("pain").into(),
+        Tabs::new([
+            ts("Contact force (N)", "signals/contact/force_n"),
+            ts("Contact depth (m)", "signals/contact/depth_m"),
+            ts("Contact stress (Pa)", "signals/contact/stress_pa"),
+        ])
+        .into(),
+        StateTimelineView::new("Pain classes")
+            .with_origin("pain")
+            .into(),
         ts("Joints q / q_d (rad)", "signals/joints"),
         ts("Stiffness K_d", "signals/stiffness"),
         ts("Torques τ_ff / τ (N·m)", "signals/torque"),
@@ -32,7 +41,7 @@ pub(super) fn blueprint() -> Blueprint {
         ])
         .into(),
     ])
-    .with_row_shares([1.0, 1.0, 0.6, 1.0, 1.0, 1.0, 1.0]);
+    .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
     let root = Horizontal::new([
         Spatial3DView::new("Robot").with_origin("world").into(),
         right.into(),

@@ -10,16 +10,17 @@ use ::rerun::{
     TextLog, TimelineName, Transform3D,
 };
 
-use super::{
-    ENTITY_EVENTS, ENTITY_PAIN_CLASS, PROPERTY_META, PROPERTY_RUN, TIMELINE_STEP,
-};
+use super::{ENTITY_EVENTS, ENTITY_PAIN_CLASS, PROPERTY_META, PROPERTY_RUN, TIMELINE_STEP};
 
 /// Why a file could not be read back.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReadError {
     #[error("opening {path}: {source}")]
-    Open { path: String, source: std::io::Error },
+    Open {
+        path: String,
+        source: std::io::Error,
+    },
     /// The Rerun decoder rejected the stream.
     #[error("decoding rrd: {0:#}")]
     Decode(::rerun::external::anyhow::Error),
@@ -42,8 +43,10 @@ pub struct RrdContents {
 
 /// Decodes the whole file.
 pub fn open(path: &Path) -> Result<RrdContents, ReadError> {
-    let mut file = std::fs::File::open(path)
-        .map_err(|source| ReadError::Open { path: path.display().to_string(), source })?;
+    let mut file = std::fs::File::open(path).map_err(|source| ReadError::Open {
+        path: path.display().to_string(),
+        source,
+    })?;
     let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file)
         .map_err(ReadError::Decode)?;
     let mut recording = None;
@@ -88,7 +91,12 @@ impl RrdContents {
     pub fn timeline_names(&self) -> BTreeSet<String> {
         self.recording
             .iter_physical_chunks()
-            .flat_map(|c| c.timelines().keys().map(|t| t.to_string()).collect::<Vec<_>>())
+            .flat_map(|c| {
+                c.timelines()
+                    .keys()
+                    .map(|t| t.to_string())
+                    .collect::<Vec<_>>()
+            })
             .collect()
     }
 
@@ -111,8 +119,13 @@ impl RrdContents {
         let mut out: Vec<(i64, RowId, T)> = Vec::new();
         for chunk in self.temporal_chunks(entity) {
             let values = take(chunk);
-            let indices = chunk.iter_component_indices(TimelineName::from(TIMELINE_STEP), component);
-            out.extend(indices.zip(values).map(|((t, row), v)| (t.as_i64(), row, v)));
+            let indices =
+                chunk.iter_component_indices(TimelineName::from(TIMELINE_STEP), component);
+            out.extend(
+                indices
+                    .zip(values)
+                    .map(|((t, row), v)| (t.as_i64(), row, v)),
+            );
         }
         out.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
         out.into_iter().map(|(t, _, v)| (t, v)).collect()
@@ -122,32 +135,52 @@ impl RrdContents {
     pub fn scalars(&self, entity: &str) -> Vec<(i64, f64)> {
         let comp = Scalars::descriptor_scalars().component;
         self.rows(entity, comp, |c| {
-            c.iter_slices::<f64>(comp).map(|s| s.first().copied().unwrap_or(f64::NAN)).collect()
+            c.iter_slices::<f64>(comp)
+                .map(|s| s.first().copied().unwrap_or(f64::NAN))
+                .collect()
         })
     }
 
     /// `(step, text)` of a `TextLog` entity.
     pub fn texts(&self, entity: &str) -> Vec<(i64, String)> {
         let comp = TextLog::descriptor_text().component;
-        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n")).collect())
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<String>(comp)
+                .map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n"))
+                .collect()
+        })
     }
 
     /// `(step, TextLog level)` of a `TextLog` entity.
     pub fn text_levels(&self, entity: &str) -> Vec<(i64, String)> {
         let comp = TextLog::descriptor_level().component;
-        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(",")).collect())
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<String>(comp)
+                .map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(","))
+                .collect()
+        })
     }
 
     /// `(step, state)` of a `StateChange` lane (empty string for a reset).
     pub fn states(&self, entity: &str) -> Vec<(i64, String)> {
         let comp = StateChange::descriptor_state().component;
-        self.rows(entity, comp, |c| c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(",")).collect())
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<String>(comp)
+                .map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(","))
+                .collect()
+        })
     }
 
     /// `(step, instance count)` of every row of `component` on `entity`.
-    pub fn instance_counts(&self, entity: &str, component: ComponentIdentifier) -> Vec<(i64, usize)> {
+    pub fn instance_counts(
+        &self,
+        entity: &str,
+        component: ComponentIdentifier,
+    ) -> Vec<(i64, usize)> {
         self.rows(entity, component, |c| {
-            c.iter_component_offsets(component).map(|span| span.len).collect()
+            c.iter_component_offsets(component)
+                .map(|span| span.len)
+                .collect()
         })
     }
 
@@ -187,7 +220,9 @@ impl RrdContents {
     /// The `complete` flag: `Some(true)` only if the recorder was finished with `complete = true`.
     pub fn complete(&self) -> Option<bool> {
         self.static_property(PROPERTY_RUN, "complete", |c, comp| {
-            c.iter_slices::<bool>(comp).filter_map(|s| s.iter().next()).collect()
+            c.iter_slices::<bool>(comp)
+                .filter_map(|s| s.iter().next())
+                .collect()
         })
     }
 
@@ -195,14 +230,18 @@ impl RrdContents {
     /// `mujoco_version`).
     pub fn meta_text(&self, field: &'static str) -> Option<String> {
         self.static_property(PROPERTY_META, field, |c, comp| {
-            c.iter_slices::<String>(comp).map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n")).collect()
+            c.iter_slices::<String>(comp)
+                .map(|s| s.iter().map(|p| p.as_str()).collect::<Vec<_>>().join("\n"))
+                .collect()
         })
     }
 
     /// A scalar field of the `arns` property (`timestep_s`, `pose_rate_hz`, …).
     pub fn meta_scalar(&self, field: &'static str) -> Option<f64> {
         self.static_property(PROPERTY_META, field, |c, comp| {
-            c.iter_slices::<f64>(comp).map(|s| s.first().copied().unwrap_or(f64::NAN)).collect()
+            c.iter_slices::<f64>(comp)
+                .map(|s| s.first().copied().unwrap_or(f64::NAN))
+                .collect()
         })
     }
 }

@@ -96,7 +96,11 @@ impl SceneGeometry {
     }
 }
 
-fn log_primitive(rec: &RecordingStream, path: EntityPath, geom: &Geom) -> RecordingStreamResult<()> {
+fn log_primitive(
+    rec: &RecordingStream,
+    path: EntityPath,
+    geom: &Geom,
+) -> RecordingStreamResult<()> {
     let [r, g, b, a] = geom.rgba.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
     let color = Color::from_unmultiplied_rgba(r, g, b, a);
     let s = to_f32(geom.size);
@@ -136,8 +140,16 @@ fn log_primitive(rec: &RecordingStream, path: EntityPath, geom: &Geom) -> Record
         GeomKind::Plane => {
             const INFINITE_HALF_EXTENT_M: f32 = 2.0;
             const HALF_THICKNESS_M: f32 = 0.0005;
-            let hx = if s[0] > 0.0 { s[0] } else { INFINITE_HALF_EXTENT_M };
-            let hy = if s[1] > 0.0 { s[1] } else { INFINITE_HALF_EXTENT_M };
+            let hx = if s[0] > 0.0 {
+                s[0]
+            } else {
+                INFINITE_HALF_EXTENT_M
+            };
+            let hy = if s[1] > 0.0 {
+                s[1]
+            } else {
+                INFINITE_HALF_EXTENT_M
+            };
             rec.log_static(
                 path,
                 &Boxes3D::from_centers_and_half_sizes(
@@ -183,7 +195,11 @@ pub(crate) fn assemble(body_names: Vec<String>, raw: Vec<RawGeom>) -> SceneGeome
     let mut bodies: Vec<BodyGeoms> = body_names
         .into_iter()
         .enumerate()
-        .map(|(body_id, name)| BodyGeoms { body_id, name, geoms: Vec::new() })
+        .map(|(body_id, name)| BodyGeoms {
+            body_id,
+            name,
+            geoms: Vec::new(),
+        })
         .collect();
     let collision: Vec<&RawGeom> = raw.iter().filter(|g| !g.visual_only).collect();
     for g in &raw {
@@ -223,21 +239,53 @@ mod tests {
     #[test]
     fn visual_duplicates_transparent_geoms_and_empty_bodies_are_skipped() {
         let raw = vec![
-            RawGeom { body_id: 1, geom: g("collision", GeomKind::Capsule, 1.0), visual_only: false },
-            RawGeom { body_id: 1, geom: g("visual_dup", GeomKind::Capsule, 1.0), visual_only: true },
-            RawGeom { body_id: 1, geom: g("marker", GeomKind::Sphere, 1.0), visual_only: true },
-            RawGeom { body_id: 2, geom: g("hidden", GeomKind::Box, 0.0), visual_only: false },
+            RawGeom {
+                body_id: 1,
+                geom: g("collision", GeomKind::Capsule, 1.0),
+                visual_only: false,
+            },
+            RawGeom {
+                body_id: 1,
+                geom: g("visual_dup", GeomKind::Capsule, 1.0),
+                visual_only: true,
+            },
+            RawGeom {
+                body_id: 1,
+                geom: g("marker", GeomKind::Sphere, 1.0),
+                visual_only: true,
+            },
+            RawGeom {
+                body_id: 2,
+                geom: g("hidden", GeomKind::Box, 0.0),
+                visual_only: false,
+            },
             // Same shape on another body is not a duplicate.
-            RawGeom { body_id: 3, geom: g("visual", GeomKind::Capsule, 1.0), visual_only: true },
+            RawGeom {
+                body_id: 3,
+                geom: g("visual", GeomKind::Capsule, 1.0),
+                visual_only: true,
+            },
         ];
         let names = ["world", "a", "b", "c"].map(String::from).to_vec();
         let scene = assemble(names, raw);
         let got: Vec<(usize, &str, Vec<&str>)> = scene
             .bodies
             .iter()
-            .map(|b| (b.body_id, b.name.as_str(), b.geoms.iter().map(|g| g.name.as_str()).collect()))
+            .map(|b| {
+                (
+                    b.body_id,
+                    b.name.as_str(),
+                    b.geoms.iter().map(|g| g.name.as_str()).collect(),
+                )
+            })
             .collect();
-        assert_eq!(got, [(1, "a", vec!["collision", "marker"]), (3, "c", vec!["visual"])]);
+        assert_eq!(
+            got,
+            [
+                (1, "a", vec!["collision", "marker"]),
+                (3, "c", vec!["visual"])
+            ]
+        );
     }
 
     #[test]
