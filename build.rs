@@ -12,7 +12,11 @@ fn collect(dir: &Path, base: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<(
         if path.is_dir() {
             collect(&path, base, out)?;
         } else if path.is_file() {
-            out.push(path.strip_prefix(base).expect("walked under base").to_path_buf());
+            out.push(
+                path.strip_prefix(base)
+                    .expect("walked under base")
+                    .to_path_buf(),
+            );
         }
     }
     Ok(())
@@ -32,7 +36,12 @@ fn table(name: &str, root: &Path, code: &mut String) {
         let abs = root.join(rel);
         println!("cargo:rerun-if-changed={}", abs.display());
         let rel = rel.to_string_lossy().replace('\\', "/");
-        writeln!(code, "    ({rel:?}, include_bytes!({:?})),", abs.display().to_string()).unwrap();
+        writeln!(
+            code,
+            "    ({rel:?}, include_bytes!({:?})),",
+            abs.display().to_string()
+        )
+        .unwrap();
     }
     writeln!(code, "];").unwrap();
 }
@@ -43,5 +52,6 @@ fn main() {
     table("MODELS", &manifest.join("models"), &mut code);
     table("SCENARIOS", &manifest.join("scenarios"), &mut code);
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("set by cargo")).join("embedded.rs");
-    std::fs::write(&out, code).unwrap_or_else(|e| panic!("build.rs: cannot write {}: {e}", out.display()));
+    std::fs::write(&out, code)
+        .unwrap_or_else(|e| panic!("build.rs: cannot write {}: {e}", out.display()));
 }

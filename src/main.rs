@@ -20,7 +20,10 @@ mod embedded {
     include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
 }
 
-const CATALOG: Catalog = Catalog { models: embedded::MODELS, scenarios: embedded::SCENARIOS };
+const CATALOG: Catalog = Catalog {
+    models: embedded::MODELS,
+    scenarios: embedded::SCENARIOS,
+};
 
 /// Simulate the artificial Robot Nervous System (Kuehn & Haddadin, RA-L 2017) on a KUKA
 /// LWR4+ with a soft fingertip in MuJoCo 2.2. Units are SI throughout (m, s, N, N·m, rad, Pa).
@@ -73,15 +76,25 @@ struct Failure {
 }
 
 fn bad_input(e: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 2, error: e.into() }
+    Failure {
+        code: 2,
+        error: e.into(),
+    }
 }
 
 fn runtime(e: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 1, error: e.into() }
+    Failure {
+        code: 1,
+        error: e.into(),
+    }
 }
 
 fn main() -> ExitCode {
-    let version = format!("{} (MuJoCo {})", env!("CARGO_PKG_VERSION"), mujoco::version_string());
+    let version = format!(
+        "{} (MuJoCo {})",
+        env!("CARGO_PKG_VERSION"),
+        mujoco::version_string()
+    );
     let matches = match Cli::command().version(version).try_get_matches() {
         Ok(m) => m,
         Err(e) => {
@@ -113,7 +126,10 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
     match cli.command {
         Command::List => {
             for name in CATALOG.scenario_names() {
-                let desc = CATALOG.load_scenario(name).map(|l| l.scenario.description).unwrap_or_else(|e| format!("(invalid: {e})"));
+                let desc = CATALOG
+                    .load_scenario(name)
+                    .map(|l| l.scenario.description)
+                    .unwrap_or_else(|e| format!("(invalid: {e})"));
                 println!("{name:<18} {desc}");
             }
             Ok(0)
@@ -136,7 +152,13 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             println!("{text}");
             Ok(0)
         }
-        Command::Run { scenario, rrd, no_rrd, csv, summary } => run_command(&scenario, rrd, no_rrd, csv, summary),
+        Command::Run {
+            scenario,
+            rrd,
+            no_rrd,
+            csv,
+            summary,
+        } => run_command(&scenario, rrd, no_rrd, csv, summary),
     }
 }
 
@@ -147,11 +169,20 @@ fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
         _ => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        return Err(bad_input(anyhow::anyhow!("{what} {}: directory {} does not exist", path.display(), dir.display())));
+        return Err(bad_input(anyhow::anyhow!(
+            "{what} {}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
     }
     let probe = dir.join(format!(".arns-write-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .map_err(|e| bad_input(anyhow::anyhow!("{what} {}: cannot write in {}: {e}", path.display(), dir.display())))?;
+    std::fs::write(&probe, b"").map_err(|e| {
+        bad_input(anyhow::anyhow!(
+            "{what} {}: cannot write in {}: {e}",
+            path.display(),
+            dir.display()
+        ))
+    })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
@@ -165,8 +196,16 @@ fn run_command(
 ) -> Result<u8, Failure> {
     let loaded = CATALOG.load_scenario(scenario).map_err(bad_input)?;
     let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
-    let rrd_path = if no_rrd { None } else { Some(rrd.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name)))) };
-    for (p, what) in [(&rrd_path, "--rrd"), (&csv, "--csv"), (&summary_path, "--summary")] {
+    let rrd_path = if no_rrd {
+        None
+    } else {
+        Some(rrd.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name))))
+    };
+    for (p, what) in [
+        (&rrd_path, "--rrd"),
+        (&csv, "--csv"),
+        (&summary_path, "--summary"),
+    ] {
         if let Some(p) = p {
             check_writable(p, what)?;
         }
@@ -174,7 +213,11 @@ fn run_command(
 
     let mut recorders: Vec<Box<dyn Recorder>> = Vec::new();
     let mut csv_rec = match &csv {
-        Some(p) => Some(CsvRecorder::create(p, prep.n_joints()).with_context(|| format!("--csv {}", p.display())).map_err(bad_input)?),
+        Some(p) => Some(
+            CsvRecorder::create(p, prep.n_joints())
+                .with_context(|| format!("--csv {}", p.display()))
+                .map_err(bad_input)?,
+        ),
         None => None,
     };
     if let Some(p) = &rrd_path {
@@ -197,26 +240,44 @@ fn run_command(
     // and kept); a second one while the first is being handled ends the process at once.
     let signal = Arc::new(AtomicUsize::new(0));
     let seen = Arc::new(AtomicBool::new(false));
-    for (sig, value) in [(signal_hook::consts::SIGINT, 2usize), (signal_hook::consts::SIGTERM, 15usize)] {
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone()).map_err(runtime)?;
+    for (sig, value) in [
+        (signal_hook::consts::SIGINT, 2usize),
+        (signal_hook::consts::SIGTERM, 15usize),
+    ] {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
+            .map_err(runtime)?;
         signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
         signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
     }
 
-    let mut sinks: Vec<&mut dyn Recorder> = recorders.iter_mut().map(|b| b.as_mut() as &mut dyn Recorder).collect();
+    let mut sinks: Vec<&mut dyn Recorder> = recorders
+        .iter_mut()
+        .map(|b| b.as_mut() as &mut dyn Recorder)
+        .collect();
     if let Some(c) = csv_rec.as_mut() {
         sinks.push(c);
     }
-    let opts = RunOptions { interrupt: Some(&signal) };
-    let summary = run::run(&prep, &mut sinks, &opts).context("writing the trace").map_err(runtime)?;
+    let opts = RunOptions {
+        interrupt: Some(&signal),
+    };
+    let summary = run::run(&prep, &mut sinks, &opts)
+        .context("writing the trace")
+        .map_err(runtime)?;
     drop(sinks);
     drop(recorders);
 
     if let Some(p) = &summary_path {
         let text = serde_json::to_string_pretty(&summary).map_err(runtime)?;
-        std::fs::write(p, text + "\n").with_context(|| format!("--summary {}", p.display())).map_err(runtime)?;
+        std::fs::write(p, text + "\n")
+            .with_context(|| format!("--summary {}", p.display()))
+            .map_err(runtime)?;
     }
-    print_summary(&summary, rrd_path.as_deref(), csv_rec.as_ref().map(|c| c.final_path()), summary_path.as_deref());
+    print_summary(
+        &summary,
+        rrd_path.as_deref(),
+        csv_rec.as_ref().map(|c| c.final_path()),
+        summary_path.as_deref(),
+    );
     Ok(match summary.status {
         Status::Completed => 0,
         Status::Interrupted { signal, .. } => 128 + signal as u8,
@@ -235,7 +296,13 @@ fn roman(c: u8) -> &'static str {
 }
 
 fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: Option<&Path>) {
-    println!("scenario {}: {} steps of {} s ({} s simulated)", s.scenario, s.steps, s.timestep_s, s.steps as f64 * s.timestep_s);
+    println!(
+        "scenario {}: {} steps of {} s ({} s simulated)",
+        s.scenario,
+        s.steps,
+        s.timestep_s,
+        s.steps as f64 * s.timestep_s
+    );
     if s.transitions.is_empty() {
         println!("  no pain-class transitions (stayed in class I, thermal normal)");
     }
@@ -256,7 +323,15 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
         s.peak.force_n,
         s.peak.stress_pa * 1e-3
     );
-    println!("  final class: pain {}, thermal {}", roman(s.final_pain_class), if s.final_thermal_class == 1 { "normal" } else { "hot" });
+    println!(
+        "  final class: pain {}, thermal {}",
+        roman(s.final_pain_class),
+        if s.final_thermal_class == 1 {
+            "normal"
+        } else {
+            "hot"
+        }
+    );
     if s.saturated_steps > 0 {
         println!("  torque saturated in {} steps", s.saturated_steps);
     }
@@ -270,7 +345,11 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
         Status::Interrupted { t, signal } => println!("  interrupted by signal {signal} at t = {t:.4} s; trace up to there kept, marked incomplete"),
     }
     if let Some(p) = rrd {
-        println!("  recording: {} (open with `rerun {}`)", p.display(), p.display());
+        println!(
+            "  recording: {} (open with `rerun {}`)",
+            p.display(),
+            p.display()
+        );
     }
     if let Some(p) = csv {
         println!("  csv trace: {}", p.display());

@@ -7,7 +7,11 @@ use std::path::Path;
 use std::process::Output;
 
 fn run(args: &[&str], cwd: &Path) -> Output {
-    common::arns().args(args).current_dir(cwd).output().expect("spawn arns")
+    common::arns()
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("spawn arns")
 }
 
 fn stderr(o: &Output) -> String {
@@ -22,7 +26,14 @@ fn stdout(o: &Output) -> String {
 fn version_names_program_and_mujoco() {
     let o = run(&["--version"], Path::new("."));
     assert!(o.status.success());
-    assert!(stdout(&o).contains(&format!("arns {} (MuJoCo 2.2.2)", env!("CARGO_PKG_VERSION"))), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains(&format!(
+            "arns {} (MuJoCo 2.2.2)",
+            env!("CARGO_PKG_VERSION")
+        )),
+        "{}",
+        stdout(&o)
+    );
 }
 
 #[test]
@@ -31,8 +42,14 @@ fn list_shows_every_embedded_scenario_with_a_description() {
     assert!(o.status.success());
     let out = stdout(&o);
     for name in common::CATALOG.scenario_names() {
-        let line = out.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{name} missing:\n{out}"));
-        assert!(line.len() > name.len() + 10 && !line.contains("invalid"), "{line}");
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("{name} missing:\n{out}"));
+        assert!(
+            line.len() > name.len() + 10 && !line.contains("invalid"),
+            "{line}"
+        );
     }
 }
 
@@ -48,15 +65,35 @@ fn show_prints_json_that_validates_and_runs_from_a_file() {
     let o = run(&["validate", "my.json"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("ok (7 joints"), "{}", stdout(&o));
-    let o = run(&["run", "my.json", "--no-rrd", "--csv", "t.csv", "--summary", "s.json"], &dir);
+    let o = run(
+        &[
+            "run",
+            "my.json",
+            "--no-rrd",
+            "--csv",
+            "t.csv",
+            "--summary",
+            "s.json",
+        ],
+        &dir,
+    );
     assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
     assert_eq!(summary["scenario"], "cup-25c");
     assert_eq!(summary["complete"], true);
     let steps = summary["steps"].as_u64().unwrap();
     let csv = std::fs::read_to_string(dir.join("t.csv")).unwrap();
-    assert_eq!(csv.lines().count() as u64, steps + 1, "one row per step plus the header");
-    assert!(csv.lines().next().unwrap().starts_with("t,depth_m,stress_pa,force_n,"));
+    assert_eq!(
+        csv.lines().count() as u64,
+        steps + 1,
+        "one row per step plus the header"
+    );
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("t,depth_m,stress_pa,force_n,"));
     assert!(!dir.join("t.csv.partial").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -64,12 +101,16 @@ fn show_prints_json_that_validates_and_runs_from_a_file() {
 #[test]
 fn run_prints_transitions_and_writes_summary_matching_the_schema() {
     let dir = common::scratch("runsum");
-    let o = run(&["run", "paper-fig5", "--no-rrd", "--summary", "s.json"], &dir);
+    let o = run(
+        &["run", "paper-fig5", "--no-rrd", "--summary", "s.json"],
+        &dir,
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("pain    I → II"), "{out}");
     assert!(out.contains("peak depth 1.2"), "{out}");
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
     for key in ["scenario", "duration_s", "steps", "transitions", "peak"] {
         assert!(s.get(key).is_some(), "summary lacks {key}: {s}");
     }
@@ -82,8 +123,15 @@ fn run_prints_transitions_and_writes_summary_matching_the_schema() {
 
 /// Write a variant of an embedded scenario with one JSON edit, return its path.
 fn variant(dir: &Path, file: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {
-    let mut v: serde_json::Value =
-        serde_json::from_slice(common::CATALOG.scenarios.iter().find(|(p, _)| *p == "paper-fig5.json").unwrap().1).unwrap();
+    let mut v: serde_json::Value = serde_json::from_slice(
+        common::CATALOG
+            .scenarios
+            .iter()
+            .find(|(p, _)| *p == "paper-fig5.json")
+            .unwrap()
+            .1,
+    )
+    .unwrap();
     edit(&mut v);
     let path = dir.join(file);
     std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
@@ -94,35 +142,78 @@ fn variant(dir: &Path, file: &str, edit: impl FnOnce(&mut serde_json::Value)) ->
 fn bad_scenario_files_exit_2_naming_file_and_field() {
     let dir = common::scratch("bad");
     let cases: Vec<(String, Vec<&str>)> = vec![
-        (variant(&dir, "unknown.json", |v| v["arns"]["tissue"]["colour"] = "red".into()), vec!["unknown.json", "arns.tissue", "unknown field `colour`"]),
-        (variant(&dir, "type.json", |v| v["duration_s"] = "long".into()), vec!["type.json", "duration_s", "invalid type"]),
         (
-            variant(&dir, "density.json", |v| v["arns"]["tissue"]["layers"][1]["density_per_m3"] = (-1.0).into()),
+            variant(&dir, "unknown.json", |v| {
+                v["arns"]["tissue"]["colour"] = "red".into()
+            }),
+            vec!["unknown.json", "arns.tissue", "unknown field `colour`"],
+        ),
+        (
+            variant(&dir, "type.json", |v| v["duration_s"] = "long".into()),
+            vec!["type.json", "duration_s", "invalid type"],
+        ),
+        (
+            variant(&dir, "density.json", |v| {
+                v["arns"]["tissue"]["layers"][1]["density_per_m3"] = (-1.0).into()
+            }),
             vec!["density.json", "tissue.layers[1].density_per_m3", "-1"],
         ),
         (
-            variant(&dir, "order.json", |v| v["arns"]["interpretation"]["thresholds"][2]["p"] = 1.0.into()),
+            variant(&dir, "order.json", |v| {
+                v["arns"]["interpretation"]["thresholds"][2]["p"] = 1.0.into()
+            }),
             vec!["order.json", "thresholds", "1"],
         ),
-        (variant(&dir, "model.json", |v| v["model"] = "no_such_model.xml".into()), vec!["model.json", "model", "no_such_model.xml"]),
-        (variant(&dir, "dt.json", |v| v["timestep_s"] = 0.0.into()), vec!["dt.json", "timestep_s", "0"]),
-        (variant(&dir, "late.json", |v| v["events"][0]["at_s"] = 99.0.into()), vec!["late.json", "events[0].at_s", "beyond duration_s"]),
-        (variant(&dir, "joint.json", |v| v["robot"]["joints"][0] = "elbow".into()), vec!["joint.json", "robot.joints[0]", "elbow"]),
+        (
+            variant(&dir, "model.json", |v| {
+                v["model"] = "no_such_model.xml".into()
+            }),
+            vec!["model.json", "model", "no_such_model.xml"],
+        ),
+        (
+            variant(&dir, "dt.json", |v| v["timestep_s"] = 0.0.into()),
+            vec!["dt.json", "timestep_s", "0"],
+        ),
+        (
+            variant(&dir, "late.json", |v| v["events"][0]["at_s"] = 99.0.into()),
+            vec!["late.json", "events[0].at_s", "beyond duration_s"],
+        ),
+        (
+            variant(&dir, "joint.json", |v| {
+                v["robot"]["joints"][0] = "elbow".into()
+            }),
+            vec!["joint.json", "robot.joints[0]", "elbow"],
+        ),
     ];
     std::fs::write(dir.join("syntax.json"), "{\n  \"name\": \"x\",\n  oops\n}").unwrap();
     let mut cases = cases;
-    cases.push((dir.join("syntax.json").display().to_string(), vec!["syntax.json", "line 3", "column"]));
-    cases.push((dir.join("missing.json").display().to_string(), vec!["missing.json"]));
+    cases.push((
+        dir.join("syntax.json").display().to_string(),
+        vec!["syntax.json", "line 3", "column"],
+    ));
+    cases.push((
+        dir.join("missing.json").display().to_string(),
+        vec!["missing.json"],
+    ));
     for (path, needles) in cases {
         for cmd in ["validate", "run"] {
-            let o = run(&[cmd, &path, "--csv", "out.csv"][..if cmd == "run" { 4 } else { 2 }], &dir);
+            let o = run(
+                &[cmd, &path, "--csv", "out.csv"][..if cmd == "run" { 4 } else { 2 }],
+                &dir,
+            );
             let err = stderr(&o);
             assert_eq!(o.status.code(), Some(2), "{cmd} {path}: {err}");
             for n in &needles {
                 assert!(err.contains(n), "{cmd} {path}: message lacks {n:?}: {err}");
             }
-            assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
-            assert!(!dir.join("out.csv").exists() && !dir.join("out.csv.partial").exists(), "no output for bad input");
+            assert!(
+                !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+                "{err}"
+            );
+            assert!(
+                !dir.join("out.csv").exists() && !dir.join("out.csv.partial").exists(),
+                "no output for bad input"
+            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -131,10 +222,26 @@ fn bad_scenario_files_exit_2_naming_file_and_field() {
 #[test]
 fn unwritable_output_is_detected_before_the_simulation() {
     let dir = common::scratch("unwritable");
-    let o = run(&["run", "paper-fig5", "--no-rrd", "--csv", "no/such/dir/t.csv"], &dir);
+    let o = run(
+        &[
+            "run",
+            "paper-fig5",
+            "--no-rrd",
+            "--csv",
+            "no/such/dir/t.csv",
+        ],
+        &dir,
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--csv") && stderr(&o).contains("does not exist"), "{}", stderr(&o));
-    assert!(!stdout(&o).contains("steps of"), "must fail before simulating");
+    assert!(
+        stderr(&o).contains("--csv") && stderr(&o).contains("does not exist"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !stdout(&o).contains("steps of"),
+        "must fail before simulating"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

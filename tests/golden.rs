@@ -30,14 +30,27 @@ const DEFAULT_TOLERANCE_S: f64 = 0.005;
 fn every_embedded_scenario_matches_its_golden_transitions() {
     let update = std::env::var_os("ARNS_UPDATE_GOLDENS").is_some();
     let names = common::CATALOG.scenario_names();
-    assert!(names.len() >= 9, "expected the documented scenarios, found {names:?}");
+    assert!(
+        names.len() >= 9,
+        "expected the documented scenarios, found {names:?}"
+    );
     let mut failures = Vec::new();
     for name in names {
         let summary = common::run_named(name);
-        assert!(summary.complete, "{name} did not complete: {:?}", summary.status);
-        let path = format!("{}/scenarios/{name}.transitions.json", env!("CARGO_MANIFEST_DIR"));
+        assert!(
+            summary.complete,
+            "{name} did not complete: {:?}",
+            summary.status
+        );
+        let path = format!(
+            "{}/scenarios/{name}.transitions.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         if update {
-            let g = Golden { tolerance_s: DEFAULT_TOLERANCE_S, transitions: summary.transitions.clone() };
+            let g = Golden {
+                tolerance_s: DEFAULT_TOLERANCE_S,
+                transitions: summary.transitions.clone(),
+            };
             std::fs::write(&path, serde_json::to_string_pretty(&g).unwrap() + "\n").unwrap();
             continue;
         }
@@ -45,8 +58,13 @@ fn every_embedded_scenario_matches_its_golden_transitions() {
             failures.push(format!("{name}: no golden {path}"));
             continue;
         };
-        let golden: Golden = serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let seq = |v: &[Transition]| v.iter().map(|t| (t.channel, t.from, t.to)).collect::<Vec<_>>();
+        let golden: Golden =
+            serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let seq = |v: &[Transition]| {
+            v.iter()
+                .map(|t| (t.channel, t.from, t.to))
+                .collect::<Vec<_>>()
+        };
         if seq(&golden.transitions) != seq(&summary.transitions) {
             failures.push(format!(
                 "{name}: transition sequence changed\n  golden: {:?}\n  now:    {:?}",
@@ -56,7 +74,10 @@ fn every_embedded_scenario_matches_its_golden_transitions() {
         }
         for (g, s) in golden.transitions.iter().zip(&summary.transitions) {
             if (g.t - s.t).abs() > golden.tolerance_s {
-                failures.push(format!("{name}: {:?} {}→{} at t = {} s, golden {} s (±{} s)", g.channel, g.from, g.to, s.t, g.t, golden.tolerance_s));
+                failures.push(format!(
+                    "{name}: {:?} {}→{} at t = {} s, golden {} s (±{} s)",
+                    g.channel, g.from, g.to, s.t, g.t, golden.tolerance_s
+                ));
             }
         }
     }

@@ -36,43 +36,90 @@ fn run_with_csv(name: &str) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
     let summary = common::run_loaded(loaded, &mut [&mut csv]);
     let text = std::fs::read_to_string(&path).expect("csv written");
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().expect("header").split(',').map(str::to_owned).collect();
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().expect("number")).collect()).collect();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().expect("number"))
+                .collect()
+        })
+        .collect();
     let _ = std::fs::remove_dir_all(&dir);
     (summary, header, rows)
 }
 
 fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
 }
 
 #[test]
 fn finger_press_visits_light_moderate_severe_and_latches_severe() {
     let s = common::run_named("finger-press");
     assert!(s.complete);
-    assert_eq!(episode_peaks(&s.transitions, Channel::Mechanical), vec![2, 3, 4], "{:?}", s.transitions);
+    assert_eq!(
+        episode_peaks(&s.transitions, Channel::Mechanical),
+        vec![2, 3, 4],
+        "{:?}",
+        s.transitions
+    );
     // I → … → I → … → I → … → IV: two returns to class I, then IV is never left.
-    let back_to_one = s.transitions.iter().filter(|t| t.channel == Channel::Mechanical && t.to == 1).count();
+    let back_to_one = s
+        .transitions
+        .iter()
+        .filter(|t| t.channel == Channel::Mechanical && t.to == 1)
+        .count();
     assert_eq!(back_to_one, 2);
     assert_eq!(s.final_pain_class, 4);
-    assert!(s.transitions.iter().all(|t| t.channel == Channel::Mechanical), "no thermal event expected");
+    assert!(
+        s.transitions
+            .iter()
+            .all(|t| t.channel == Channel::Mechanical),
+        "no thermal event expected"
+    );
 }
 
 #[test]
 fn finger_press_retracts_in_ii_and_iii_and_is_passive_in_iv() {
     let (s, h, rows) = run_with_csv("finger-press");
-    let (t, pain, qd2, kd2, q2) = (col(&h, "t"), col(&h, "pain_class"), col(&h, "qd_2"), col(&h, "kd_2"), col(&h, "q_2"));
+    let (t, pain, qd2, kd2, q2) = (
+        col(&h, "t"),
+        col(&h, "pain_class"),
+        col(&h, "qd_2"),
+        col(&h, "kd_2"),
+        col(&h, "q_2"),
+    );
     let task_q2 = rows[0][qd2]; // the home keyframe's 0.523599 rad ≈ 30°
     let max_retract = |class: f64| {
-        rows.iter().filter(|r| r[pain] == class).map(|r| (task_q2 - r[qd2]).abs()).fold(0.0, f64::max)
+        rows.iter()
+            .filter(|r| r[pain] == class)
+            .map(|r| (task_q2 - r[qd2]).abs())
+            .fold(0.0, f64::max)
     };
     let (ret2, ret3) = (max_retract(2.0), max_retract(3.0));
-    assert!(ret2 > 0.2f64.to_radians(), "class II must move the equilibrium of joint 2: {ret2}");
-    assert!(ret3 > ret2, "class III retracts farther than class II: {ret3} vs {ret2}");
+    assert!(
+        ret2 > 0.2f64.to_radians(),
+        "class II must move the equilibrium of joint 2: {ret2}"
+    );
+    assert!(
+        ret3 > ret2,
+        "class III retracts farther than class II: {ret3} vs {ret2}"
+    );
     // Back in class I between presses the task pose is restored exactly.
     let t_iv = s.transitions.iter().find(|t| t.to == 4).expect("IV").t;
     for r in rows.iter().filter(|r| r[pain] == 1.0 && r[t] < t_iv) {
-        assert!((r[qd2] - task_q2).abs() < 1e-9, "q_d back at the task in class I at t = {}", r[t]);
+        assert!(
+            (r[qd2] - task_q2).abs() < 1e-9,
+            "q_d back at the task in class I at t = {}",
+            r[t]
+        );
     }
     // Class IV: stiffness off (gravity compensation + damping only) and stays so.
     for r in rows.iter().filter(|r| r[t] > t_iv + 0.01) {
@@ -86,19 +133,45 @@ fn finger_press_retracts_in_ii_and_iii_and_is_passive_in_iv() {
 #[test]
 fn hot_cup_fires_thermal_class_once_and_retracts_five_degrees_per_joint() {
     let (s, h, rows) = run_with_csv("hot-cup");
-    let thermal: Vec<_> = s.transitions.iter().filter(|t| t.channel == Channel::Thermal).collect();
+    let thermal: Vec<_> = s
+        .transitions
+        .iter()
+        .filter(|t| t.channel == Channel::Thermal)
+        .collect();
     assert_eq!(thermal.len(), 2, "{:?}", s.transitions);
-    assert_eq!((thermal[0].from, thermal[0].to, thermal[1].from, thermal[1].to), (1, 2, 2, 1));
+    assert_eq!(
+        (
+            thermal[0].from,
+            thermal[0].to,
+            thermal[1].from,
+            thermal[1].to
+        ),
+        (1, 2, 2, 1)
+    );
     // 4 s hold after T_AC falls back below H before recovery.
     assert!(thermal[1].t - thermal[0].t >= 4.0, "{:?}", thermal);
-    assert!(s.transitions.iter().all(|t| t.channel == Channel::Thermal), "a light touch causes no mechanical pain");
+    assert!(
+        s.transitions.iter().all(|t| t.channel == Channel::Thermal),
+        "a light touch causes no mechanical pain"
+    );
     for j in 0..7 {
         let c = col(&h, &format!("qd_{}", j + 1));
         let home_deg = &rows[0][c].to_degrees(); // the home keyframe: [0, 30, 0, −50, 0, 10, 0]°
-        let max = rows.iter().map(|r| (r[c].to_degrees() - home_deg).abs()).fold(0.0, f64::max);
-        assert!((max - 5.0).abs() <= 0.5, "joint {} retracted {max}° (expected 5 ± 0.5°)", j + 1);
+        let max = rows
+            .iter()
+            .map(|r| (r[c].to_degrees() - home_deg).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            (max - 5.0).abs() <= 0.5,
+            "joint {} retracted {max}° (expected 5 ± 0.5°)",
+            j + 1
+        );
         let last = rows.last().expect("rows")[c].to_degrees();
-        assert!((last - home_deg).abs() < 1e-6, "joint {} recovered to the task: {last}", j + 1);
+        assert!(
+            (last - home_deg).abs() < 1e-6,
+            "joint {} recovered to the task: {last}",
+            j + 1
+        );
     }
 }
 
@@ -107,7 +180,10 @@ fn cup_at_25_celsius_touched_the_same_way_causes_nothing() {
     let s = common::run_named("cup-25c");
     assert!(s.complete);
     assert!(s.transitions.is_empty(), "{:?}", s.transitions);
-    assert!(s.peak.depth_m > 0.0, "the cup must actually touch the fingertip");
+    assert!(
+        s.peak.depth_m > 0.0,
+        "the cup must actually touch the fingertip"
+    );
 }
 
 #[test]
@@ -128,7 +204,11 @@ fn finger_taps_raise_xi_and_stiffen_kd_until_contact_is_lost() {
 fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
     // Fig. 5 (0.4 m/s): δ_max ≈ 1.26 mm (Hertz, docs/calibration.md), r_max ≈ 10.
     let (s5, h5, rows5) = run_with_csv("paper-fig5");
-    assert!((s5.peak.depth_m - 1.264e-3).abs() / 1.264e-3 < 0.05, "{}", s5.peak.depth_m);
+    assert!(
+        (s5.peak.depth_m - 1.264e-3).abs() / 1.264e-3 < 0.05,
+        "{}",
+        s5.peak.depth_m
+    );
     let r = col(&h5, "r_delta");
     let rmax = rows5.iter().map(|row| row[r]).fold(0.0, f64::max);
     // r(δ) = π δ (2 r_c δ − δ²) ρ1 at δ = 1.264 mm, r_c = 0.1 m: ≈ 9.99.

@@ -10,11 +10,16 @@ mod embedded {
 }
 
 /// The same catalog the binary embeds.
-pub const CATALOG: Catalog = Catalog { models: embedded::MODELS, scenarios: embedded::SCENARIOS };
+pub const CATALOG: Catalog = Catalog {
+    models: embedded::MODELS,
+    scenarios: embedded::SCENARIOS,
+};
 
 /// Load an embedded scenario (panics with the message: tests only).
 pub fn load(name: &str) -> Loaded {
-    CATALOG.load_scenario(name).unwrap_or_else(|e| panic!("{e}"))
+    CATALOG
+        .load_scenario(name)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Run a loaded scenario with the given recorders.

@@ -40,13 +40,19 @@ impl Catalog {
 
     fn embedded_scenario(&self, name: &str) -> Option<&'static [u8]> {
         let file = format!("{name}.json");
-        self.scenarios.iter().find(|(p, _)| *p == file).map(|(_, c)| *c)
+        self.scenarios
+            .iter()
+            .find(|(p, _)| *p == file)
+            .map(|(_, c)| *c)
     }
 
     /// The committed golden transitions of an embedded scenario, if any.
     pub fn golden(&self, name: &str) -> Option<&'static [u8]> {
         let file = format!("{name}{GOLDEN_SUFFIX}");
-        self.scenarios.iter().find(|(p, _)| *p == file).map(|(_, c)| *c)
+        self.scenarios
+            .iter()
+            .find(|(p, _)| *p == file)
+            .map(|(_, c)| *c)
     }
 
     /// Resolve `arg` as a scenario file (if such a file exists or the argument looks like a
@@ -54,11 +60,20 @@ impl Catalog {
     pub fn load_scenario(&self, arg: &str) -> Result<Loaded, ScenarioError> {
         let looks_like_path = arg.contains('/') || arg.ends_with(".json");
         let path = Path::new(arg);
-        if path.is_file() || (looks_like_path && self.embedded_scenario(arg.trim_end_matches(".json")).is_none()) {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| ScenarioError::new(arg, "", format!("cannot read scenario file: {e}")))?;
+        if path.is_file()
+            || (looks_like_path
+                && self
+                    .embedded_scenario(arg.trim_end_matches(".json"))
+                    .is_none())
+        {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                ScenarioError::new(arg, "", format!("cannot read scenario file: {e}"))
+            })?;
             let scenario = scenario::parse(&text, arg)?;
-            return Ok(Loaded { scenario, origin: Origin::File(path.to_path_buf()) });
+            return Ok(Loaded {
+                scenario,
+                origin: Origin::File(path.to_path_buf()),
+            });
         }
         let name = arg.trim_end_matches(".json");
         let bytes = self.embedded_scenario(name).ok_or_else(|| {
@@ -72,8 +87,9 @@ impl Catalog {
             )
         })?;
         let origin = Origin::Embedded(name.to_owned());
-        let text = std::str::from_utf8(bytes)
-            .map_err(|e| ScenarioError::new(&origin.display_name(), "", format!("not UTF-8: {e}")))?;
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            ScenarioError::new(&origin.display_name(), "", format!("not UTF-8: {e}"))
+        })?;
         let scenario = scenario::parse(text, &origin.display_name())?;
         Ok(Loaded { scenario, origin })
     }
@@ -95,7 +111,12 @@ impl Catalog {
             return Ok(candidate.to_path_buf());
         }
         if !self.models.iter().any(|(p, _)| p == model) {
-            let embedded: Vec<_> = self.models.iter().map(|(p, _)| *p).filter(|p| p.ends_with(".xml")).collect();
+            let embedded: Vec<_> = self
+                .models
+                .iter()
+                .map(|(p, _)| *p)
+                .filter(|p| p.ends_with(".xml"))
+                .collect();
             return Err(ScenarioError::new(
                 &file,
                 "model",
@@ -105,9 +126,9 @@ impl Catalog {
                 ),
             ));
         }
-        let dir = self
-            .materialize_models()
-            .map_err(|e| ScenarioError::new(&file, "model", format!("cannot write embedded models: {e}")))?;
+        let dir = self.materialize_models().map_err(|e| {
+            ScenarioError::new(&file, "model", format!("cannot write embedded models: {e}"))
+        })?;
         Ok(dir.join(model))
     }
 
@@ -125,7 +146,8 @@ impl Catalog {
         if dir.join(".complete").is_file() {
             return Ok(dir);
         }
-        let staging = std::env::temp_dir().join(format!("arns-models-{h:016x}.{}", std::process::id()));
+        let staging =
+            std::env::temp_dir().join(format!("arns-models-{h:016x}.{}", std::process::id()));
         for (p, c) in self.models {
             let target = staging.join(p);
             if let Some(parent) = target.parent() {

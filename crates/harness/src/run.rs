@@ -42,8 +42,13 @@ impl Prepared {
     pub fn new(catalog: &Catalog, loaded: Loaded) -> Result<Self, PrepareError> {
         let file = loaded.origin.display_name();
         let path = catalog.resolve_model(&loaded)?;
-        let mut model = Model::from_xml_file(&path)
-            .map_err(|e| ScenarioError::new(&file, "model", format!("MuJoCo cannot load {}: {e}", path.display())))?;
+        let mut model = Model::from_xml_file(&path).map_err(|e| {
+            ScenarioError::new(
+                &file,
+                "model",
+                format!("MuJoCo cannot load {}: {e}", path.display()),
+            )
+        })?;
         let sc = loaded.scenario;
         model.set_timestep(sc.timestep_s);
         let model = Arc::new(model);
@@ -54,20 +59,32 @@ impl Prepared {
         let mut actuator_ids = Vec::with_capacity(n);
         for (i, name) in r.joints.iter().enumerate() {
             let j = model.name_to_id(ObjType::Joint, name).ok_or_else(|| {
-                ScenarioError::new(&file, format!("robot.joints[{i}]"), format!("no joint named \"{name}\" in the model"))
+                ScenarioError::new(
+                    &file,
+                    format!("robot.joints[{i}]"),
+                    format!("no joint named \"{name}\" in the model"),
+                )
             })?;
             qpos_adr.push(model.jnt_qposadr(j));
             dof_adr.push(model.jnt_dofadr(j));
         }
         for (i, name) in r.actuators.iter().enumerate() {
             let a = model.name_to_id(ObjType::Actuator, name).ok_or_else(|| {
-                ScenarioError::new(&file, format!("robot.actuators[{i}]"), format!("no actuator named \"{name}\" in the model"))
+                ScenarioError::new(
+                    &file,
+                    format!("robot.actuators[{i}]"),
+                    format!("no actuator named \"{name}\" in the model"),
+                )
             })?;
             actuator_ids.push(a);
         }
         let keyframe = match &r.keyframe {
             Some(k) => Some(model.name_to_id(ObjType::Key, k).ok_or_else(|| {
-                ScenarioError::new(&file, "robot.keyframe", format!("no keyframe named \"{k}\" in the model"))
+                ScenarioError::new(
+                    &file,
+                    "robot.keyframe",
+                    format!("no keyframe named \"{k}\" in the model"),
+                )
             })?),
             None => None,
         };
@@ -118,11 +135,20 @@ pub struct Peak {
 pub enum Status {
     Completed,
     /// NaN/∞ in state or torque, or MuJoCo's BADQACC warning.
-    Diverged { t: f64, reason: String },
+    Diverged {
+        t: f64,
+        reason: String,
+    },
     /// MuJoCo raised a fatal error (mju_error).
-    Failed { t: f64, message: String },
+    Failed {
+        t: f64,
+        message: String,
+    },
     /// Stopped by a signal (SIGINT = 2, SIGTERM = 15).
-    Interrupted { t: f64, signal: i32 },
+    Interrupted {
+        t: f64,
+        signal: i32,
+    },
 }
 
 /// What the run did: the `--summary` JSON.
@@ -152,12 +178,19 @@ pub struct RunOptions<'a> {
 }
 
 fn error_status(t: f64, e: mujoco::Error) -> Status {
-    Status::Failed { t, message: e.to_string() }
+    Status::Failed {
+        t,
+        message: e.to_string(),
+    }
 }
 
 /// Run a prepared scenario, feeding every recorder. Recorders are finished (complete or not)
 /// before returning; recorder I/O errors end the run with `Err`.
-pub fn run(prep: &Prepared, recorders: &mut [&mut dyn Recorder], opts: &RunOptions<'_>) -> std::io::Result<Summary> {
+pub fn run(
+    prep: &Prepared,
+    recorders: &mut [&mut dyn Recorder],
+    opts: &RunOptions<'_>,
+) -> std::io::Result<Summary> {
     let mut io_result = Ok(());
     let summary = run_inner(prep, recorders, opts, &mut io_result);
     let complete = summary.complete && io_result.is_ok();
@@ -214,7 +247,13 @@ fn run_inner(
     let mut nervous = match Nervous::new(&sc.arns, n, &prep.q_task, dt) {
         Ok(nv) => nv,
         Err(e) => {
-            fail(&mut summary, Status::Failed { t: 0.0, message: format!("aRNS configuration: {e}") });
+            fail(
+                &mut summary,
+                Status::Failed {
+                    t: 0.0,
+                    message: format!("aRNS configuration: {e}"),
+                },
+            );
             return summary;
         }
     };
@@ -227,14 +266,26 @@ fn run_inner(
     ) {
         Ok(s) => s,
         Err(e) => {
-            fail(&mut summary, Status::Failed { t: 0.0, message: e.to_string() });
+            fail(
+                &mut summary,
+                Status::Failed {
+                    t: 0.0,
+                    message: e.to_string(),
+                },
+            );
             return summary;
         }
     };
     let mut script = match Script::new(sc, &prep.model, &prep.origin_name) {
         Ok(s) => s,
         Err(e) => {
-            fail(&mut summary, Status::Failed { t: 0.0, message: e.to_string() });
+            fail(
+                &mut summary,
+                Status::Failed {
+                    t: 0.0,
+                    message: e.to_string(),
+                },
+            );
             return summary;
         }
     };
@@ -265,7 +316,10 @@ fn run_inner(
         if let Some(flag) = opts.interrupt {
             let sig = flag.load(Ordering::Relaxed);
             if sig != 0 {
-                summary.status = Status::Interrupted { t, signal: sig as i32 };
+                summary.status = Status::Interrupted {
+                    t,
+                    signal: sig as i32,
+                };
                 break;
             }
         }
@@ -290,7 +344,9 @@ fn run_inner(
             q[i] = qpos[prep.qpos_adr[i]];
             qdot[i] = qvel[prep.dof_adr[i]];
         }
-        let touching = sample.in_contact.then(|| script.temperature_of(sample.object_body).unwrap_or(ambient));
+        let touching = sample
+            .in_contact
+            .then(|| script.temperature_of(sample.object_body).unwrap_or(ambient));
         let t_ac = thermal.step(touching);
         let stim = Stimulus {
             depth_m: sample.depth_m,
@@ -300,7 +356,12 @@ fn run_inner(
             contact_jacobian: &sensor.jacobian,
             in_contact: sample.in_contact,
         };
-        let robot = RobotState { q: &q, qdot: &qdot, mass: &sensor.mass, gravity_torque: &sensor.gravity };
+        let robot = RobotState {
+            q: &q,
+            qdot: &qdot,
+            mass: &sensor.mass,
+            gravity_torque: &sensor.gravity,
+        };
         let out = nervous.step(&stim, &robot);
         let tau_finite = out.tau.iter().all(|x| x.is_finite());
         {
@@ -343,7 +404,10 @@ fn run_inner(
             tau_ff: out.tau_ff.as_slice(),
             tau: out.tau.as_slice(),
             saturated: out.saturated,
-            contact: sample.in_contact.then_some(ContactViz { point_in_world: sample.point_in_world, force_in_world: force_w }),
+            contact: sample.in_contact.then_some(ContactViz {
+                point_in_world: sample.point_in_world,
+                force_in_world: force_w,
+            }),
             xpos: data.xpos(),
             xquat: data.xquat(),
         };
@@ -356,20 +420,58 @@ fn run_inner(
         }
         summary.steps = k + 1;
         for label in fired.labels.drain(..) {
-            emit(recorders, io_result, Event { step: k, t_s: t, kind: EventKind::Note(label) });
+            emit(
+                recorders,
+                io_result,
+                Event {
+                    step: k,
+                    t_s: t,
+                    kind: EventKind::Note(label),
+                },
+            );
         }
         if sample.in_contact != prev_contact {
-            let text = if sample.in_contact { "tissue contact begins" } else { "contact lost" };
-            emit(recorders, io_result, Event { step: k, t_s: t, kind: EventKind::Note(text.to_owned()) });
+            let text = if sample.in_contact {
+                "tissue contact begins"
+            } else {
+                "contact lost"
+            };
+            emit(
+                recorders,
+                io_result,
+                Event {
+                    step: k,
+                    t_s: t,
+                    kind: EventKind::Note(text.to_owned()),
+                },
+            );
             prev_contact = sample.in_contact;
         }
-        for (channel, prev, now) in
-            [(Channel::Mechanical, &mut prev_pain, pain), (Channel::Thermal, &mut prev_thermal, thermal_class)]
-        {
+        for (channel, prev, now) in [
+            (Channel::Mechanical, &mut prev_pain, pain),
+            (Channel::Thermal, &mut prev_thermal, thermal_class),
+        ] {
             if now != *prev {
-                let tr = Transition { t, channel, from: *prev, to: now };
+                let tr = Transition {
+                    t,
+                    channel,
+                    from: *prev,
+                    to: now,
+                };
                 summary.transitions.push(tr);
-                emit(recorders, io_result, Event { step: k, t_s: t, kind: EventKind::Transition { channel, from: *prev, to: now } });
+                emit(
+                    recorders,
+                    io_result,
+                    Event {
+                        step: k,
+                        t_s: t,
+                        kind: EventKind::Transition {
+                            channel,
+                            from: *prev,
+                            to: now,
+                        },
+                    },
+                );
                 *prev = now;
             }
         }
@@ -392,14 +494,26 @@ fn run_inner(
             } else {
                 "non-finite joint position or velocity".to_owned()
             };
-            emit(recorders, io_result, Event { step: k, t_s: t, kind: EventKind::Warning(format!("diverged: {reason}")) });
+            emit(
+                recorders,
+                io_result,
+                Event {
+                    step: k,
+                    t_s: t,
+                    kind: EventKind::Warning(format!("diverged: {reason}")),
+                },
+            );
             summary.status = Status::Diverged { t, reason };
             break;
         }
         badqacc = now_bad;
     }
-    summary.mujoco_warnings =
-        data.warnings().into_iter().map(|(w, c)| (format!("{w:?}"), c)).filter(|(_, c)| *c > 0).collect();
+    summary.mujoco_warnings = data
+        .warnings()
+        .into_iter()
+        .map(|(w, c)| (format!("{w:?}"), c))
+        .filter(|(_, c)| *c > 0)
+        .collect();
     summary.complete = summary.status == Status::Completed;
     summary
 }

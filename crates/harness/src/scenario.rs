@@ -147,7 +147,9 @@ impl Action {
         match self {
             Action::MoveMocap { body, .. } => format!("{body} moves"),
             Action::Press { body, .. } => format!("{body} press starts"),
-            Action::SetJointVelocity { joint, velocity } => format!("{joint} launched at {velocity}"),
+            Action::SetJointVelocity { joint, velocity } => {
+                format!("{joint} launched at {velocity}")
+            }
             Action::SetTemperature { body, celsius } => format!("{body} at {celsius} °C"),
             Action::Reset => "human reset".to_owned(),
             Action::Note { text } => text.clone(),
@@ -169,7 +171,11 @@ pub struct ScenarioError {
 
 impl ScenarioError {
     pub(crate) fn new(file: &str, path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { file: file.to_owned(), path: path.into(), message: message.into() }
+        Self {
+            file: file.to_owned(),
+            path: path.into(),
+            message: message.into(),
+        }
     }
 }
 
@@ -180,7 +186,11 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         ScenarioError::new(
             origin,
             "",
-            format!("invalid JSON at line {}, column {}: {e}", e.line(), e.column()),
+            format!(
+                "invalid JSON at line {}, column {}: {e}",
+                e.line(),
+                e.column()
+            ),
         )
     })?;
     from_value(value, origin)
@@ -201,7 +211,11 @@ fn positive_finite(file: &str, path: &str, v: f64) -> Result<(), ScenarioError> 
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::new(file, path, format!("{v} is not a positive finite number")))
+        Err(ScenarioError::new(
+            file,
+            path,
+            format!("{v} is not a positive finite number"),
+        ))
     }
 }
 
@@ -209,7 +223,11 @@ fn non_negative_finite(file: &str, path: &str, v: f64) -> Result<(), ScenarioErr
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::new(file, path, format!("{v} is not a finite number ≥ 0")))
+        Err(ScenarioError::new(
+            file,
+            path,
+            format!("{v} is not a finite number ≥ 0"),
+        ))
     }
 }
 
@@ -233,7 +251,10 @@ impl Scenario {
             return Err(ScenarioError::new(
                 file,
                 "timestep_s",
-                format!("{} s is longer than duration_s = {} s", self.timestep_s, self.duration_s),
+                format!(
+                    "{} s is longer than duration_s = {} s",
+                    self.timestep_s, self.duration_s
+                ),
             ));
         }
         let steps = self.duration_s / self.timestep_s;
@@ -246,22 +267,42 @@ impl Scenario {
         }
         let r = &self.robot;
         if r.joints.is_empty() {
-            return Err(ScenarioError::new(file, "robot.joints", "must name at least one joint"));
+            return Err(ScenarioError::new(
+                file,
+                "robot.joints",
+                "must name at least one joint",
+            ));
         }
         if r.actuators.len() != r.joints.len() {
             return Err(ScenarioError::new(
                 file,
                 "robot.actuators",
-                format!("has {} entries, expected one per joint ({})", r.actuators.len(), r.joints.len()),
+                format!(
+                    "has {} entries, expected one per joint ({})",
+                    r.actuators.len(),
+                    r.joints.len()
+                ),
             ));
         }
         if r.tissue_geoms.is_empty() {
-            return Err(ScenarioError::new(file, "robot.tissue_geoms", "must name at least one geom"));
+            return Err(ScenarioError::new(
+                file,
+                "robot.tissue_geoms",
+                "must name at least one geom",
+            ));
         }
-        positive_finite(file, "robot.default_object_radius_m", r.default_object_radius_m)?;
+        positive_finite(
+            file,
+            "robot.default_object_radius_m",
+            r.default_object_radius_m,
+        )?;
         let t = &self.thermal_sensor;
         finite(file, "thermal_sensor.baseline_counts", t.baseline_counts)?;
-        finite(file, "thermal_sensor.gain_counts_per_k", t.gain_counts_per_k)?;
+        finite(
+            file,
+            "thermal_sensor.gain_counts_per_k",
+            t.gain_counts_per_k,
+        )?;
         positive_finite(file, "thermal_sensor.time_constant_s", t.time_constant_s)?;
         finite(file, "thermal_sensor.skin_celsius", t.skin_celsius)?;
         finite(file, "thermal_sensor.ambient_celsius", t.ambient_celsius)?;
@@ -277,13 +318,21 @@ impl Scenario {
             }
             let p = |f: &str| format!("events[{i}].action.{f}");
             match &ev.action {
-                Action::MoveMocap { to_m, duration_s, .. } => {
+                Action::MoveMocap {
+                    to_m, duration_s, ..
+                } => {
                     for (j, v) in to_m.iter().enumerate() {
                         finite(file, &format!("{}[{j}]", p("move_mocap.to_m")), *v)?;
                     }
                     non_negative_finite(file, &p("move_mocap.duration_s"), *duration_s)?;
                 }
-                Action::Press { to_m, approach_s, hold_s, release_s, .. } => {
+                Action::Press {
+                    to_m,
+                    approach_s,
+                    hold_s,
+                    release_s,
+                    ..
+                } => {
                     for (j, v) in to_m.iter().enumerate() {
                         finite(file, &format!("{}[{j}]", p("press.to_m")), *v)?;
                     }
@@ -307,7 +356,9 @@ impl Scenario {
                 Action::Reset | Action::Note { .. } => {}
             }
         }
-        self.arns.validate(r.joints.len()).map_err(|e| ScenarioError::new(file, "", format!("arns.{e}")))?;
+        self.arns
+            .validate(r.joints.len())
+            .map_err(|e| ScenarioError::new(file, "", format!("arns.{e}")))?;
         Ok(())
     }
 

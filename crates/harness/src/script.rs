@@ -12,10 +12,26 @@ use crate::scenario::{Action, Scenario, ScenarioError};
 /// An event resolved against the model.
 #[derive(Debug, Clone)]
 enum Resolved {
-    Move { mocap: usize, to: [f64; 3], duration_s: f64 },
-    Press { mocap: usize, to: [f64; 3], approach_s: f64, hold_s: f64, release_s: f64 },
-    Launch { dof: usize, velocity: f64 },
-    Temperature { body: usize, celsius: f64 },
+    Move {
+        mocap: usize,
+        to: [f64; 3],
+        duration_s: f64,
+    },
+    Press {
+        mocap: usize,
+        to: [f64; 3],
+        approach_s: f64,
+        hold_s: f64,
+        release_s: f64,
+    },
+    Launch {
+        dof: usize,
+        velocity: f64,
+    },
+    Temperature {
+        body: usize,
+        celsius: f64,
+    },
     Reset,
     Note,
 }
@@ -37,8 +53,16 @@ impl Motion {
             let ((t0, p0), (t1, p1)) = (w[0], w[1]);
             if t <= t1 {
                 let span = t1 - t0;
-                let s = if span > 0.0 { (1.0 - (std::f64::consts::PI * (t - t0) / span).cos()) / 2.0 } else { 1.0 };
-                return [p0[0] + (p1[0] - p0[0]) * s, p0[1] + (p1[1] - p0[1]) * s, p0[2] + (p1[2] - p0[2]) * s];
+                let s = if span > 0.0 {
+                    (1.0 - (std::f64::consts::PI * (t - t0) / span).cos()) / 2.0
+                } else {
+                    1.0
+                };
+                return [
+                    p0[0] + (p1[0] - p0[0]) * s,
+                    p0[1] + (p1[1] - p0[1]) * s,
+                    p0[2] + (p1[2] - p0[2]) * s,
+                ];
             }
         }
         self.knots[self.knots.len() - 1].1
@@ -72,20 +96,36 @@ impl Script {
     pub fn new(scenario: &Scenario, model: &Model, file: &str) -> Result<Self, ScenarioError> {
         let mocap_of = |i: usize, field: &str, body: &str| -> Result<usize, ScenarioError> {
             let path = format!("events[{i}].action.{field}.body");
-            let b = model
-                .name_to_id(ObjType::Body, body)
-                .ok_or_else(|| ScenarioError::new(file, &path, format!("no body named \"{body}\" in the model")))?;
-            model
-                .body_mocap(b)
-                .ok_or_else(|| ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body")))
+            let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
+                ScenarioError::new(
+                    file,
+                    &path,
+                    format!("no body named \"{body}\" in the model"),
+                )
+            })?;
+            model.body_mocap(b).ok_or_else(|| {
+                ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body"))
+            })
         };
         let mut events = Vec::with_capacity(scenario.events.len());
         for (i, ev) in scenario.events.iter().enumerate() {
             let r = match &ev.action {
-                Action::MoveMocap { body, to_m, duration_s } => {
-                    Resolved::Move { mocap: mocap_of(i, "move_mocap", body)?, to: *to_m, duration_s: *duration_s }
-                }
-                Action::Press { body, to_m, approach_s, hold_s, release_s } => Resolved::Press {
+                Action::MoveMocap {
+                    body,
+                    to_m,
+                    duration_s,
+                } => Resolved::Move {
+                    mocap: mocap_of(i, "move_mocap", body)?,
+                    to: *to_m,
+                    duration_s: *duration_s,
+                },
+                Action::Press {
+                    body,
+                    to_m,
+                    approach_s,
+                    hold_s,
+                    release_s,
+                } => Resolved::Press {
                     mocap: mocap_of(i, "press", body)?,
                     to: *to_m,
                     approach_s: *approach_s,
@@ -100,7 +140,10 @@ impl Script {
                             format!("no joint named \"{joint}\" in the model"),
                         )
                     })?;
-                    Resolved::Launch { dof: model.jnt_dofadr(j), velocity: *velocity }
+                    Resolved::Launch {
+                        dof: model.jnt_dofadr(j),
+                        velocity: *velocity,
+                    }
                 }
                 Action::SetTemperature { body, celsius } => {
                     let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
@@ -110,7 +153,10 @@ impl Script {
                             format!("no body named \"{body}\" in the model"),
                         )
                     })?;
-                    Resolved::Temperature { body: b, celsius: *celsius }
+                    Resolved::Temperature {
+                        body: b,
+                        celsius: *celsius,
+                    }
                 }
                 Action::Reset => Resolved::Reset,
                 Action::Note { .. } => Resolved::Note,
@@ -118,7 +164,12 @@ impl Script {
             events.push((ev.at_s, r, ev.action.label()));
         }
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Ok(Self { events, next: 0, motions: Vec::new(), temperature: HashMap::new() })
+        Ok(Self {
+            events,
+            next: 0,
+            motions: Vec::new(),
+            temperature: HashMap::new(),
+        })
     }
 
     /// Temperature of a body, if a scenario event set one.
@@ -134,15 +185,31 @@ impl Script {
             let (_, r, label) = &self.events[self.next];
             fired.labels.push(label.clone());
             match *r {
-                Resolved::Move { mocap, to, duration_s } => {
+                Resolved::Move {
+                    mocap,
+                    to,
+                    duration_s,
+                } => {
                     let from = mocap_pos(data, mocap);
-                    self.start_motion(Motion { mocap, knots: vec![(t_s, from), (t_s + duration_s, to)] });
+                    self.start_motion(Motion {
+                        mocap,
+                        knots: vec![(t_s, from), (t_s + duration_s, to)],
+                    });
                 }
-                Resolved::Press { mocap, to, approach_s, hold_s, release_s } => {
+                Resolved::Press {
+                    mocap,
+                    to,
+                    approach_s,
+                    hold_s,
+                    release_s,
+                } => {
                     let from = mocap_pos(data, mocap);
                     let t1 = t_s + approach_s;
                     let t2 = t1 + hold_s;
-                    self.start_motion(Motion { mocap, knots: vec![(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)] });
+                    self.start_motion(Motion {
+                        mocap,
+                        knots: vec![(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)],
+                    });
                 }
                 Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
                 Resolved::Temperature { body, celsius } => {
@@ -178,7 +245,14 @@ mod tests {
 
     #[test]
     fn cosine_motion_hits_waypoints_and_midpoint() {
-        let m = Motion { mocap: 0, knots: vec![(1.0, [0.0; 3]), (3.0, [2.0, 0.0, -4.0]), (4.0, [2.0, 0.0, -4.0])] };
+        let m = Motion {
+            mocap: 0,
+            knots: vec![
+                (1.0, [0.0; 3]),
+                (3.0, [2.0, 0.0, -4.0]),
+                (4.0, [2.0, 0.0, -4.0]),
+            ],
+        };
         assert_eq!(m.at(0.0), [0.0; 3]);
         assert_eq!(m.at(1.0), [0.0; 3]);
         let mid = m.at(2.0);

@@ -86,15 +86,20 @@ impl TissueSensor {
         let mut is_tissue = vec![false; ngeom];
         for (i, name) in tissue.iter().enumerate() {
             let g = model.name_to_id(ObjType::Geom, name).ok_or_else(|| {
-                ScenarioError::new(file, format!("robot.tissue_geoms[{i}]"), format!("no geom named \"{name}\" in the model"))
+                ScenarioError::new(
+                    file,
+                    format!("robot.tissue_geoms[{i}]"),
+                    format!("no geom named \"{name}\" in the model"),
+                )
             })?;
             is_tissue[g] = true;
         }
         let geom_radius_m = (0..ngeom).map(|g| natural_radius(model, g)).collect();
         let nv = model.nv();
         let n = dofs.len();
-        let scratch = Data::new(model.clone())
-            .map_err(|e| ScenarioError::new(file, "model", format!("cannot allocate MuJoCo data: {e}")))?;
+        let scratch = Data::new(model.clone()).map_err(|e| {
+            ScenarioError::new(file, "model", format!("cannot allocate MuJoCo data: {e}"))
+        })?;
         Ok(Self {
             is_tissue,
             geom_radius_m,
@@ -136,11 +141,18 @@ impl TissueSensor {
 
         let Some((i, depth)) = best else {
             self.jacobian.fill(0.0);
-            return Ok(ContactSample { object_radius_m: self.default_object_radius_m, ..Default::default() });
+            return Ok(ContactSample {
+                object_radius_m: self.default_object_radius_m,
+                ..Default::default()
+            });
         };
         let c = data.contact(i);
         let n = c.normal();
-        let (tissue_geom, object_geom, sign) = if self.is_tissue[c.geom2] { (c.geom2, c.geom1, 1.0) } else { (c.geom1, c.geom2, -1.0) };
+        let (tissue_geom, object_geom, sign) = if self.is_tissue[c.geom2] {
+            (c.geom2, c.geom1, 1.0)
+        } else {
+            (c.geom1, c.geom2, -1.0)
+        };
         let model = data.model();
         let tissue_body = model.geom_body(tissue_geom);
         data.jac(tissue_body, c.pos, &mut self.jacp, None);
@@ -166,7 +178,12 @@ impl TissueSensor {
     /// deepest contact (Pa) and the force on the robot at the deepest contact (world, N).
     ///
     /// `effective_modulus_pa` is E* of the tissue/object pair.
-    pub fn forces(&self, data: &Data, sample: &ContactSample, effective_modulus_pa: f64) -> (f64, f64, [f64; 3]) {
+    pub fn forces(
+        &self,
+        data: &Data,
+        sample: &ContactSample,
+        effective_modulus_pa: f64,
+    ) -> (f64, f64, [f64; 3]) {
         if !sample.in_contact {
             return (0.0, 0.0, [0.0; 3]);
         }

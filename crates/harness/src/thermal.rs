@@ -31,14 +31,21 @@ impl ThermalSensor {
     /// A sensor at rest (T_AC = baseline) sampled every `dt_s` seconds.
     pub fn new(cfg: ThermalSensorConfig, dt_s: f64) -> Self {
         let alpha = 1.0 - (-dt_s / cfg.time_constant_s).exp();
-        Self { cfg, alpha, t_ac: cfg.baseline_counts }
+        Self {
+            cfg,
+            alpha,
+            t_ac: cfg.baseline_counts,
+        }
     }
 
     /// Advance one sample; `touching_celsius` is the temperature of the object in contact
     /// with the tissue, if any. Returns T_AC in counts.
     pub fn step(&mut self, touching_celsius: Option<f64>) -> f64 {
         let target = match touching_celsius {
-            Some(t_obj) => self.cfg.baseline_counts + self.cfg.gain_counts_per_k * (t_obj - self.cfg.skin_celsius),
+            Some(t_obj) => {
+                self.cfg.baseline_counts
+                    + self.cfg.gain_counts_per_k * (t_obj - self.cfg.skin_celsius)
+            }
             None => self.cfg.baseline_counts,
         };
         self.t_ac += (target - self.t_ac) * self.alpha;
@@ -68,8 +75,13 @@ mod tests {
         // 0.01 n > −ln(1 − 220/325) = 1.12986, i.e. the 113th sample (t = 0.113 s).
         assert_eq!(k + 1, 113);
         let mut cold = ThermalSensor::new(ThermalSensorConfig::default(), dt);
-        let max = (0..10_000).map(|_| cold.step(Some(25.0))).fold(f64::MIN, f64::max);
-        assert!(max < 1700.0 + 1e-9, "25 °C touch must draw T_AC below baseline, got {max}");
+        let max = (0..10_000)
+            .map(|_| cold.step(Some(25.0)))
+            .fold(f64::MIN, f64::max);
+        assert!(
+            max < 1700.0 + 1e-9,
+            "25 °C touch must draw T_AC below baseline, got {max}"
+        );
         // Release: back to baseline within 10 τ.
         for _ in 0..1000 {
             hot.step(None);

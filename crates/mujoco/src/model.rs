@@ -354,6 +354,17 @@ impl Model {
     pub fn body_mocap(&self, body: usize) -> Option<usize> {
         usize::try_from(self.arr(self.raw().body_mocapid, self.nbody())[body]).ok()
     }
+    /// Position of `body`'s frame in its parent's frame, m (`body_pos`).
+    pub fn body_pos(&self, body: usize) -> [f64; 3] {
+        vec3(self.arr(self.raw().body_pos, 3 * self.nbody()), body)
+    }
+    /// Inverse weight of `body` at `qpos0`: `[translational (1/kg), rotational (1/(kg·m²))]`
+    /// (`body_invweight0`; 0 for the world and mocap bodies). MuJoCo scales the soft-contact
+    /// regulariser by it (`efc_diagApprox`).
+    pub fn body_invweight0(&self, body: usize) -> [f64; 2] {
+        let w = self.arr(self.raw().body_invweight0, 2 * self.nbody());
+        [w[2 * body], w[2 * body + 1]]
+    }
 
     /// Body that `geom` is attached to.
     pub fn geom_body(&self, geom: usize) -> usize {
@@ -395,6 +406,11 @@ impl Model {
         let limited = self.arr(self.raw().jnt_limited, self.njnt())[jnt] != 0;
         let r = self.arr(self.raw().jnt_range, 2 * self.njnt());
         limited.then(|| [r[2 * jnt], r[2 * jnt + 1]])
+    }
+    /// Axis of joint `jnt` in its body's frame (`jnt_axis`; unit vector, unused for free and
+    /// ball joints).
+    pub fn jnt_axis(&self, jnt: usize) -> [f64; 3] {
+        vec3(self.arr(self.raw().jnt_axis, 3 * self.njnt()), jnt)
     }
     /// Start address of joint `jnt` in `qpos`.
     pub fn jnt_qposadr(&self, jnt: usize) -> usize {

@@ -43,7 +43,12 @@ impl CsvRecorder {
         }
         header.push('\n');
         out.write_all(header.as_bytes())?;
-        Ok(Self { out: Some(out), final_path: path.to_path_buf(), partial_path, line: String::with_capacity(1024) })
+        Ok(Self {
+            out: Some(out),
+            final_path: path.to_path_buf(),
+            partial_path,
+            line: String::with_capacity(1024),
+        })
     }
 
     /// Where the finished file is (or will be).
@@ -55,17 +60,34 @@ impl CsvRecorder {
 impl Recorder for CsvRecorder {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         use std::fmt::Write as _;
-        let Some(out) = self.out.as_mut() else { return Ok(()) };
+        let Some(out) = self.out.as_mut() else {
+            return Ok(());
+        };
         let l = &mut self.line;
         l.clear();
         let _ = write!(
             l,
             "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{}",
-            r.t_s, r.depth_m, r.stress_pa, r.force_n, r.t_ac, r.p_sigma, r.r_delta, r.r_eff, r.r_v, r.xi, r.pain_class,
-            r.thermal_class, r.saturated
+            r.t_s,
+            r.depth_m,
+            r.stress_pa,
+            r.force_n,
+            r.t_ac,
+            r.p_sigma,
+            r.r_delta,
+            r.r_eff,
+            r.r_v,
+            r.xi,
+            r.pain_class,
+            r.thermal_class,
+            r.saturated
         );
         for i in 0..r.q.len() {
-            let _ = write!(l, ",{:?},{:?},{:?},{:?},{:?}", r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]);
+            let _ = write!(
+                l,
+                ",{:?},{:?},{:?},{:?},{:?}",
+                r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]
+            );
         }
         l.push('\n');
         out.write_all(l.as_bytes())
@@ -76,10 +98,16 @@ impl Recorder for CsvRecorder {
     }
 
     fn finish(&mut self, complete: bool) -> std::io::Result<()> {
-        let Some(mut out) = self.out.take() else { return Ok(()) };
+        let Some(mut out) = self.out.take() else {
+            return Ok(());
+        };
         out.flush()?;
         out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        let target = if complete { self.final_path.clone() } else { with_suffix(&self.final_path, ".incomplete") };
+        let target = if complete {
+            self.final_path.clone()
+        } else {
+            with_suffix(&self.final_path, ".incomplete")
+        };
         std::fs::rename(&self.partial_path, &target)?;
         if !complete {
             self.final_path = target;

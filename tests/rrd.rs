@@ -1,0 +1,92 @@
+//! A real scenario run recorded to `.rrd`, read back with the rerun crate's own decoder and
+//! compared with the CSV and the summary of the same run.
+
+mod common;
+
+use harness::record::csv::CsvRecorder;
+use harness::record::rerun::{self, readback, RecordingMeta, RerunRecorder, SceneGeometry};
+use harness::record::EventKind;
+use harness::run::Prepared;
+
+#[test]
+fn hot_cup_rrd_matches_its_csv_and_summary() {
+    let dir = common::scratch("rrd");
+    let (rrd_path, csv_path) = (dir.join("hot-cup.rrd"), dir.join("hot-cup.csv"));
+    let prep = Prepared::new(&common::CATALOG, common::load("hot-cup")).expect("prepare");
+    let meta = RecordingMeta {
+        scenario_name: prep.scenario.name.clone(),
+        scenario_json: serde_json::to_string(&prep.scenario).unwrap(),
+        program_version: env!("CARGO_PKG_VERSION").into(),
+        mujoco_version: mujoco::version_string(),
+        timestep_s: prep.scenario.timestep_s,
+        joint_names: prep.joint_names.clone(),
+    };
+    let scene = SceneGeometry::from_model(&prep.model);
+    assert!(
+        scene.bodies.iter().any(|b| b.name == "fingertip"),
+        "the fingertip is drawn"
+    );
+    let mut rrd = RerunRecorder::create(&rrd_path, &meta, &scene, 60.0).expect("rrd");
+    let mut csv = CsvRecorder::create(&csv_path, prep.n_joints()).expect("csv");
+    let summary =
+        harness::run::run(&prep, &mut [&mut rrd, &mut csv], &Default::default()).expect("run");
+    drop(rrd);
+    assert!(summary.complete);
+
+    let contents = readback::open(&rrd_path).expect("decode rrd");
+    let paths = contents.entity_paths();
+    for p in [
+        "world/bodies/fingertip",
+        "world/bodies/cup",
+        "world/contact/force",
+        "signals/spikes/p_sigma",
+        "signals/pain/class",
+        "pain/mechanical",
+        "events",
+    ] {
+        assert!(paths.iter().any(|e| e == p), "{p} missing from {paths:?}");
+    }
+    assert_eq!(contents.complete(), Some(true));
+
+    // One pain sample per control step, equal to the CSV's column, in order.
+    let csv_text = std::fs::read_to_string(&csv_path).unwrap();
+    let header: Vec<&str> = csv_text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "pain_class").unwrap();
+    let csv_pain: Vec<f64> = csv_text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    let rrd_pain = readback::read_pain_classes(&rrd_path).unwrap();
+    assert_eq!(rrd_pain.len() as u64, summary.steps);
+    assert_eq!(rrd_pain.len(), csv_pain.len());
+    for (i, ((step, v), c)) in rrd_pain.iter().zip(&csv_pain).enumerate() {
+        assert_eq!((*step, *v), (i as i64, *c));
+    }
+
+    // The transitions in the event log equal the summary's.
+    let texts: Vec<String> = readback::read_event_texts(&rrd_path)
+        .unwrap()
+        .into_iter()
+        .map(|(_, t)| t)
+        .collect();
+    let expected: Vec<String> = summary
+        .transitions
+        .iter()
+        .map(|t| {
+            rerun::event_text_and_level(&EventKind::Transition {
+                channel: t.channel,
+                from: t.from,
+                to: t.to,
+            })
+            .0
+        })
+        .collect();
+    let logged: Vec<&String> = texts.iter().filter(|t| t.contains(" pain ")).collect();
+    assert_eq!(logged.len(), expected.len(), "{texts:?}");
+    for (l, e) in logged.iter().zip(&expected) {
+        assert_eq!(*l, e);
+    }
+    assert!(!expected.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
