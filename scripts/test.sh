@@ -5,4 +5,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
-cargo test --release --workspace --all-targets "$@"
+cargo test --release --workspace --all-targets --no-fail-fast "$@"

@@ -40,7 +40,7 @@
              priority 1: its solref/solimp/friction govern every pair it is in. -->
         <geom type="capsule" contype="4" conaffinity="9" priority="1" condim="4"
               friction="1 0.005 0.0001"
-              solref="-26000 -6" solimp="0.05 0.95 0.006 0.5 2"
+              solref="-394 -4" solimp="0.3 0.5 0.008 0.05 4"
               rgba="0.95 0.8 0.3 1"/>
       </default>
     </default>
