@@ -16,11 +16,14 @@ use harness::record::csv::CsvRecorder;
 use harness::record::Recorder;
 use harness::run::{self, Prepared, RunOptions, Status, Summary};
 
+mod commands;
+use commands::{bad_input, runtime, Failure};
+
 mod embedded {
     include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
 }
 
-const CATALOG: Catalog = Catalog {
+pub(crate) const CATALOG: Catalog = Catalog {
     models: embedded::MODELS,
     scenarios: embedded::SCENARIOS,
 };
@@ -66,27 +69,14 @@ enum Command {
         /// Scenario file or embedded name.
         scenario: String,
     },
-}
-
-/// An error with the exit code it maps to.
-#[derive(Debug)]
-struct Failure {
-    code: u8,
-    error: anyhow::Error,
-}
-
-fn bad_input(e: impl Into<anyhow::Error>) -> Failure {
-    Failure {
-        code: 2,
-        error: e.into(),
-    }
-}
-
-fn runtime(e: impl Into<anyhow::Error>) -> Failure {
-    Failure {
-        code: 1,
-        error: e.into(),
-    }
+    /// Run tissue → spiking → interpretation (no MuJoCo) on a recorded stimulus CSV.
+    Replay(commands::replay::Args),
+    /// Run a family of scenario variants (cartesian product of --set values) in parallel.
+    Sweep(commands::sweep::Args),
+    /// Run a scenario with the aRNS and with the baseline threshold reflex; compare.
+    Compare(commands::compare::Args),
+    /// Reproduce the paper's figures 5, 7, 8, 9 and a Fig.-11-like LWR4+ plot as PNG files.
+    Figures(commands::figures::Args),
 }
 
 fn main() -> ExitCode {
@@ -152,6 +142,10 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             println!("{text}");
             Ok(0)
         }
+        Command::Replay(a) => commands::replay::main(a),
+        Command::Sweep(a) => commands::sweep::main(a),
+        Command::Compare(a) => commands::compare::main(a),
+        Command::Figures(a) => commands::figures::main(a),
         Command::Run {
             scenario,
             rrd,
@@ -163,7 +157,7 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
 }
 
 /// Fail early if `path` cannot be created (missing or read-only directory).
-fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
+pub(crate) fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

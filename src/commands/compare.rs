@@ -1,0 +1,12 @@
+//! `arns compare` (being implemented).
+
+use super::Failure;
+
+/// Arguments of `arns compare`.
+#[derive(Debug, clap::Args)]
+pub struct Args {}
+
+/// Entry point.
+pub fn main(_args: Args) -> Result<u8, Failure> {
+    Err(super::runtime(anyhow::anyhow!("`arns compare` is not implemented yet")))
+}
