@@ -37,7 +37,10 @@
       <default class="tissue">
         <!-- the "nervous robot-tissue" of the fingertip: calibrated in docs/calibration.md.
              contype 4 (fingertip), conaffinity 1|8 (environment, touch objects).
-             priority 1: its solref/solimp/friction govern every pair it is in. -->
+             priority 1: its solref/solimp/friction govern every dynamic pair it is in
+             (finger, cup, floor: partners of zero inverse weight); the scene's impactor has
+             an explicit <pair>. Static law F = 1.5 k d^2 delta / (dmax^2 tran (1-d)),
+             tran = invweight0(fingertip) = 0.1256 at qpos0: recalibrate if arm masses change. -->
         <geom type="capsule" contype="4" conaffinity="9" priority="1" condim="4"
               friction="1 0.005 0.0001"
               solref="-394 -4" solimp="0.3 0.5 0.008 0.05 4"
