@@ -59,7 +59,7 @@
             rgba="0.3 0.3 0.3 1"/>
       <body name="impactor" euler="0 0 1.047198">
         <joint name="impactor_hinge" type="hinge" axis="0 0 1" range="-1.10 0.20"
-               stiffness="1.0" springref="0" damping="0.02"/>
+               stiffness="0.1" springref="0" damping="0.02"/>
         <geom name="impactor_rod" type="capsule" fromto="0 0 0 0 0.23 0" size="0.004"
               mass="0.01" contype="0" conaffinity="0" rgba="0.3 0.3 0.3 1"/>
         <geom name="impactor" class="touch_object" type="sphere" size="0.02" pos="0 0.25 0"

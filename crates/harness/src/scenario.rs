@@ -40,13 +40,16 @@ pub struct Scenario {
     pub events: Vec<ScenarioEvent>,
 }
 
-/// Which controller closes the loop.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Which controller closes the loop: `"controller": "arns"` (the default) or
+/// `"controller": {"baseline": {...}}` (see [`crate::baseline`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
     /// The pain-based impedance controller of the paper (Eq. (15)).
     #[default]
     Arns,
+    /// The classic threshold collision reflex (no spikes, no pain classes).
+    Baseline(crate::baseline::BaselineConfig),
 }
 
 /// Robot wiring in the model.
@@ -133,6 +136,9 @@ pub enum Action {
     },
     /// Set a joint's velocity (launches an object), rad/s or m/s.
     SetJointVelocity { joint: String, velocity: f64 },
+    /// Put a 1-DoF joint (hinge/slide) at a position and give it a velocity: a repeatable
+    /// launch, whatever the object was doing (rad and rad/s, or m and m/s).
+    Launch { joint: String, position: f64, velocity: f64 },
     /// Give a body a temperature, °C (read by the thermal sensor while it touches the tissue).
     SetTemperature { body: String, celsius: f64 },
     /// Human reset of the nervous system (leaves latched class IV).
@@ -149,6 +155,9 @@ impl Action {
             Action::Press { body, .. } => format!("{body} press starts"),
             Action::SetJointVelocity { joint, velocity } => {
                 format!("{joint} launched at {velocity}")
+            }
+            Action::Launch { joint, position, velocity } => {
+                format!("{joint} launched from {position} at {velocity}")
             }
             Action::SetTemperature { body, celsius } => format!("{body} at {celsius} °C"),
             Action::Reset => "human reset".to_owned(),
@@ -343,6 +352,10 @@ impl Scenario {
                 Action::SetJointVelocity { velocity, .. } => {
                     finite(file, &p("set_joint_velocity.velocity"), *velocity)?;
                 }
+                Action::Launch { position, velocity, .. } => {
+                    finite(file, &p("launch.position"), *position)?;
+                    finite(file, &p("launch.velocity"), *velocity)?;
+                }
                 Action::SetTemperature { celsius, .. } => {
                     finite(file, &p("set_temperature.celsius"), *celsius)?;
                     if *celsius < -273.15 {
@@ -355,6 +368,15 @@ impl Scenario {
                 }
                 Action::Reset | Action::Note { .. } => {}
             }
+        }
+        if let ControllerKind::Baseline(b) = &self.controller {
+            b.validate().map_err(|e| {
+                ScenarioError::new(
+                    file,
+                    format!("controller.baseline.{}", e.field),
+                    format!("{} is not {}", e.value, e.expected),
+                )
+            })?;
         }
         self.arns
             .validate(r.joints.len())

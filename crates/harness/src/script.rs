@@ -28,6 +28,12 @@ enum Resolved {
         dof: usize,
         velocity: f64,
     },
+    LaunchFrom {
+        qpos: usize,
+        dof: usize,
+        position: f64,
+        velocity: f64,
+    },
     Temperature {
         body: usize,
         celsius: f64,
@@ -145,6 +151,25 @@ impl Script {
                         velocity: *velocity,
                     }
                 }
+                Action::Launch {
+                    joint,
+                    position,
+                    velocity,
+                } => {
+                    let j = model.name_to_id(ObjType::Joint, joint).ok_or_else(|| {
+                        ScenarioError::new(
+                            file,
+                            format!("events[{i}].action.launch.joint"),
+                            format!("no joint named \"{joint}\" in the model"),
+                        )
+                    })?;
+                    Resolved::LaunchFrom {
+                        qpos: model.jnt_qposadr(j),
+                        dof: model.jnt_dofadr(j),
+                        position: *position,
+                        velocity: *velocity,
+                    }
+                }
                 Action::SetTemperature { body, celsius } => {
                     let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
                         ScenarioError::new(
@@ -212,6 +237,15 @@ impl Script {
                     });
                 }
                 Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
+                Resolved::LaunchFrom {
+                    qpos,
+                    dof,
+                    position,
+                    velocity,
+                } => {
+                    data.qpos_mut()[qpos] = position;
+                    data.qvel_mut()[dof] = velocity;
+                }
                 Resolved::Temperature { body, celsius } => {
                     self.temperature.insert(body, celsius);
                 }

@@ -1,0 +1,729 @@
+//! Sensor replay: the aRNS perception (tissue → spiking → interpretation, no MuJoCo, no
+//! controller) on a recorded stimulus CSV. This is the stable file contract for users with a
+//! real sensor (`arns replay`).
+//!
+//! # Input (stimulus CSV)
+//! A header line, then one row per sample; columns in any order, separated by `,`
+//! (surrounding spaces and a trailing `\r` are ignored):
+//!
+//! | column | unit | required | meaning |
+//! |---|---|---|---|
+//! | `t` | s | yes | sample time, strictly increasing with a uniform step T_s = t[1] − t[0] (each step within 1e-9 s of T_s) |
+//! | `depth_m` | m | yes | penetration depth δ ≥ 0 (0 = no contact) |
+//! | `radius_m` | m | no | object radius r_c > 0 of Eq. (2); default [`DEFAULT_RADIUS_M`] = 0.1 m |
+//! | `t_ac` | BioTac counts | no | thermal signal T_AC; default [`DEFAULT_T_AC_COUNTS`] = 1700, the simulated sensor's baseline (no heat flux: no thermal stimulus) |
+//!
+//! Any other column is an error. At least two rows are needed (T_s). Values must be finite.
+//! Errors name the file, the line (1-based, the header is line 1), the column, the value and
+//! what was expected. Trailing blank lines are ignored; a blank line followed by data is an
+//! error.
+//!
+//! # Output (trace CSV)
+//! `t,depth_m,r_delta,r_eff,r_v,p_sigma,xi,pain_class,thermal_class`, one row per input row;
+//! floats in Rust's shortest round-trip form (`{:?}`), so they read back bit for bit, and in
+//! the same form as `arns run --csv` writes the same quantities. `t` and `depth_m` are the
+//! input values; r(δ), r_eff, r_v (counts, counts, counts/s), p(σ) (counts), ξ; the pain
+//! class 1..=4 (I..IV) and the thermal class 1 (normal) or 2 (hot).
+//!
+//! The perception steps once per row with T_s as its step. Without a controller, the return
+//! to pain class I needs s = 0 only (see [`arns_core::Perception`]); in a closed-loop run it
+//! also needs the controller's adaptations back at nominal, so a replayed pain class can go
+//! back to I earlier than the run's (never later), while the spike columns are identical.
+//!
+//! # Configuration
+//! The JSON of a scenario's `arns` section ([`ArnsConfig`]; sections may be left out and take
+//! the paper's defaults; unknown fields are errors). Control and the thermal retraction are
+//! not used by replay, but the whole configuration is validated: per-joint arrays
+//! (`[176, 176, 100, …]`) must all have one length n (the scenario's joint count), and the
+//! configuration is validated as for an n-joint robot (n = 1 when every per-joint value is a
+//! scalar). A scenario's `arns` section can therefore be used as it is.
+//!
+//! Memory is O(1) in the length of the recording: the input is streamed line by line.
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::Path;
+
+use arns_core::config::PerJoint;
+use arns_core::spiking::Channel;
+use arns_core::{ArnsConfig, Perception};
+
+use crate::record::csv::with_suffix;
+
+/// Object radius r_c used when the stimulus has no `radius_m` column, m.
+pub const DEFAULT_RADIUS_M: f64 = 0.1;
+
+/// T_AC used when the stimulus has no `t_ac` column, counts: the baseline of the simulated
+/// BioTac-like sensor ([`crate::scenario::ThermalSensorConfig`]), i.e. no thermal stimulus.
+pub const DEFAULT_T_AC_COUNTS: f64 = 1700.0;
+
+/// Tolerance on the uniformity of the time step, s.
+pub const DT_TOLERANCE_S: f64 = 1e-9;
+
+/// The output header.
+pub const OUTPUT_HEADER: &str = "t,depth_m,r_delta,r_eff,r_v,p_sigma,xi,pain_class,thermal_class";
+
+/// The accepted input columns.
+pub const INPUT_COLUMNS: [&str; 4] = ["t", "depth_m", "radius_m", "t_ac"];
+
+/// A replay failure. Everything but [`ReplayError::Write`] is bad input (exit 2).
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The stimulus or configuration file cannot be opened or read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// The file.
+        file: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A problem with one line of the stimulus (header, field count, blank line).
+    #[error("{file}: line {line}: {message}")]
+    Line {
+        /// The stimulus file.
+        file: String,
+        /// 1-based line number (header = 1).
+        line: u64,
+        /// The value and what was expected.
+        message: String,
+    },
+    /// A bad value in one cell of the stimulus.
+    #[error("{file}: line {line}, column `{column}`: {message}")]
+    Value {
+        /// The stimulus file.
+        file: String,
+        /// 1-based line number (header = 1).
+        line: u64,
+        /// The column name.
+        column: String,
+        /// The value and what was expected.
+        message: String,
+    },
+    /// A bad configuration file.
+    #[error("{file}: {}{message}", if path.is_empty() { String::new() } else { format!("at `{path}`: ") })]
+    Config {
+        /// The configuration file.
+        file: String,
+        /// JSON path of the offending value (empty if none).
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The output cannot be written (runtime failure, exit 1).
+    #[error("{file}: cannot write: {source}")]
+    Write {
+        /// The output file.
+        file: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl ReplayError {
+    /// True for errors in the user's input (exit code 2); false for output I/O (exit 1).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, ReplayError::Write { .. })
+    }
+}
+
+/// One validated stimulus sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Penetration depth δ ≥ 0, m.
+    pub depth_m: f64,
+    /// Object radius r_c > 0, m.
+    pub radius_m: f64,
+    /// T_AC, counts.
+    pub t_ac_counts: f64,
+}
+
+/// One output row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Time, s (the input's).
+    pub t_s: f64,
+    /// Penetration depth, m (the input's).
+    pub depth_m: f64,
+    /// r(δ), Eq. (1), counts.
+    pub r_delta: f64,
+    /// Effective firing count r_eff, Eq. (11), counts.
+    pub r_eff: f64,
+    /// Velocity spiking r_v, Eq. (3), counts/s.
+    pub r_v: f64,
+    /// Stress spiking p(σ), Eq. (4), counts.
+    pub p_sigma: f64,
+    /// Repetitiveness ξ, Eq. (7).
+    pub xi: f64,
+    /// Pain class 1..=4 (I..IV).
+    pub pain_class: u8,
+    /// Thermal class 1 (normal) or 2 (hot).
+    pub thermal_class: u8,
+}
+
+impl Row {
+    /// Appends the CSV line (with `\n`) in the output format.
+    pub fn write_csv(&self, line: &mut String) {
+        let _ = writeln!(
+            line,
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{}",
+            self.t_s,
+            self.depth_m,
+            self.r_delta,
+            self.r_eff,
+            self.r_v,
+            self.p_sigma,
+            self.xi,
+            self.pain_class,
+            self.thermal_class
+        );
+    }
+}
+
+/// What a replay (or a check) saw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stats {
+    /// Data rows.
+    pub rows: u64,
+    /// Step T_s, s.
+    pub dt_s: f64,
+    /// First t, s.
+    pub t_first_s: f64,
+    /// Last t, s.
+    pub t_last_s: f64,
+}
+
+fn config_error(file: &str, path: impl Into<String>, message: impl Into<String>) -> ReplayError {
+    ReplayError::Config {
+        file: file.to_owned(),
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+/// The number of joints n a configuration's per-joint arrays imply (1 if all are scalars).
+/// Validation then checks that every array has this length.
+pub fn implied_joints(cfg: &ArnsConfig) -> usize {
+    let c = &cfg.control;
+    let mut all: Vec<&PerJoint> = vec![
+        &cfg.thermal.default_sign,
+        &c.k_ref_nm_per_rad,
+        &c.k_max_nm_per_rad,
+        &c.class_iv_damping_nm_s_per_rad,
+        &c.torque_limit_nm,
+    ];
+    for g in &c.classes {
+        all.extend([
+            &g.q_recovery_accel_rad_per_s2,
+            &g.k_relax_accel_nm_per_rad_s2,
+            &g.tau_recovery_accel_nm_per_s2,
+            &g.w_comp_nm_per_rad_s,
+        ]);
+    }
+    all.iter()
+        .find_map(|p| match p {
+            PerJoint::Each(v) => Some(v.len().max(1)),
+            PerJoint::Uniform(_) => None,
+        })
+        .unwrap_or(1)
+}
+
+/// Parses and validates configuration JSON (`origin` names the file in messages).
+pub fn parse_config(text: &str, origin: &str) -> Result<ArnsConfig, ReplayError> {
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        config_error(
+            origin,
+            "",
+            format!(
+                "invalid JSON at line {}, column {}: {e}",
+                e.line(),
+                e.column()
+            ),
+        )
+    })?;
+    let cfg: ArnsConfig = serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let path = if path == "." { String::new() } else { path };
+        config_error(origin, path, e.into_inner().to_string())
+    })?;
+    validate_config(&cfg, origin)?;
+    Ok(cfg)
+}
+
+/// Validates a configuration for replay (see the module doc for the joint count).
+pub fn validate_config(cfg: &ArnsConfig, origin: &str) -> Result<(), ReplayError> {
+    cfg.validate(implied_joints(cfg))
+        .map_err(|e| config_error(origin, "", e.to_string()))
+}
+
+/// Reads, parses and validates a configuration file.
+pub fn load_config(path: &Path) -> Result<ArnsConfig, ReplayError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ReplayError::Read {
+        file: file.clone(),
+        source,
+    })?;
+    parse_config(&text, &file)
+}
+
+/// Column positions of the input.
+#[derive(Debug, Clone)]
+struct Layout {
+    fields: usize,
+    names: Vec<String>,
+    t: usize,
+    depth: usize,
+    radius: Option<usize>,
+    t_ac: Option<usize>,
+}
+
+/// Streaming stimulus reader: validates every row (values, monotone and uniform t).
+#[derive(Debug)]
+pub struct StimulusReader<R> {
+    input: R,
+    file: String,
+    buf: String,
+    line: u64,
+    layout: Layout,
+    prev_t: Option<f64>,
+    dt_s: Option<f64>,
+    rows: u64,
+    blank_at: Option<u64>,
+    done: bool,
+}
+
+impl StimulusReader<BufReader<File>> {
+    /// Opens a stimulus file and reads its header.
+    pub fn open(path: &Path) -> Result<Self, ReplayError> {
+        let file = path.display().to_string();
+        let f = File::open(path).map_err(|source| ReplayError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        Self::new(BufReader::with_capacity(1 << 16, f), &file)
+    }
+}
+
+impl<R: BufRead> StimulusReader<R> {
+    /// Reads the header from `input` (`file` names it in messages).
+    pub fn new(mut input: R, file: &str) -> Result<Self, ReplayError> {
+        let mut buf = String::new();
+        let n = input
+            .read_line(&mut buf)
+            .map_err(|e| read_error(file, 1, e))?;
+        let line_err = |message: String| ReplayError::Line {
+            file: file.to_owned(),
+            line: 1,
+            message,
+        };
+        if n == 0 {
+            return Err(line_err(
+                "empty file: expected a header naming the columns (t, depth_m, and optionally radius_m, t_ac)"
+                    .into(),
+            ));
+        }
+        let header = buf.trim_end_matches(['\n', '\r']);
+        let header = header.strip_prefix('\u{feff}').unwrap_or(header);
+        let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
+        let mut pos: [Option<usize>; 4] = [None; 4];
+        for (i, name) in names.iter().enumerate() {
+            let Some(c) = INPUT_COLUMNS.iter().position(|c| c == name) else {
+                return Err(line_err(format!(
+                    "unknown column `{name}` (column {}): expected only t, depth_m, radius_m, t_ac",
+                    i + 1
+                )));
+            };
+            if let Some(first) = pos[c] {
+                return Err(line_err(format!(
+                    "column `{name}` appears twice (columns {} and {})",
+                    first + 1,
+                    i + 1
+                )));
+            }
+            pos[c] = Some(i);
+        }
+        let need = |c: usize| {
+            pos[c].ok_or_else(|| {
+                line_err(format!(
+                    "missing column `{}` in the header `{header}`: t and depth_m are required",
+                    INPUT_COLUMNS[c]
+                ))
+            })
+        };
+        let layout = Layout {
+            fields: names.len(),
+            t: need(0)?,
+            depth: need(1)?,
+            radius: pos[2],
+            t_ac: pos[3],
+            names,
+        };
+        Ok(Self {
+            input,
+            file: file.to_owned(),
+            buf,
+            line: 1,
+            layout,
+            prev_t: None,
+            dt_s: None,
+            rows: 0,
+            blank_at: None,
+            done: false,
+        })
+    }
+
+    /// The stimulus file's name.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The step T_s = t[1] − t[0], once two rows have been read.
+    pub fn dt_s(&self) -> Option<f64> {
+        self.dt_s
+    }
+
+    /// Data rows read so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// The line number of the latest line read (1-based).
+    pub fn line(&self) -> u64 {
+        self.line
+    }
+
+    fn value_err(&self, column: &str, message: String) -> ReplayError {
+        ReplayError::Value {
+            file: self.file.clone(),
+            line: self.line,
+            column: column.to_owned(),
+            message,
+        }
+    }
+
+    /// The next validated sample, `Ok(None)` at the end of the file.
+    pub fn next_sample(&mut self) -> Result<Option<Sample>, ReplayError> {
+        loop {
+            if self.done {
+                return Ok(None);
+            }
+            self.buf.clear();
+            let n = self
+                .input
+                .read_line(&mut self.buf)
+                .map_err(|e| read_error(&self.file, self.line + 1, e))?;
+            if n == 0 {
+                self.done = true;
+                return Ok(None);
+            }
+            self.line += 1;
+            let text = self.buf.trim_end_matches(['\n', '\r']);
+            if text.trim().is_empty() {
+                self.blank_at.get_or_insert(self.line);
+                continue;
+            }
+            if let Some(b) = self.blank_at {
+                return Err(ReplayError::Line {
+                    file: self.file.clone(),
+                    line: b,
+                    message: format!(
+                        "blank line followed by data at line {}: expected one row per line",
+                        self.line
+                    ),
+                });
+            }
+            return self.parse_row().map(Some);
+        }
+    }
+
+    fn parse_row(&mut self) -> Result<Sample, ReplayError> {
+        let l = &self.layout;
+        let text = self.buf.trim_end_matches(['\n', '\r']);
+        let mut cells: [&str; 4] = [""; 4];
+        let mut count = 0usize;
+        let mut extra: Option<&str> = None;
+        for (i, cell) in text.split(',').enumerate() {
+            count += 1;
+            if i < l.fields {
+                // Map field i to its input column slot.
+                let slot = if i == l.t {
+                    0
+                } else if i == l.depth {
+                    1
+                } else if Some(i) == l.radius {
+                    2
+                } else {
+                    3
+                };
+                cells[slot] = cell.trim();
+            } else if extra.is_none() {
+                extra = Some(cell.trim());
+            }
+        }
+        if count != l.fields {
+            let message = if count < l.fields {
+                format!(
+                    "{count} fields, expected {} ({}): column `{}` missing",
+                    l.fields,
+                    l.names.join(","),
+                    l.names[count]
+                )
+            } else {
+                format!(
+                    "{count} fields, expected {} ({}): extra field {} = `{}` after the last column `{}`",
+                    l.fields,
+                    l.names.join(","),
+                    l.fields + 1,
+                    extra.unwrap_or(""),
+                    l.names[l.fields - 1]
+                )
+            };
+            return Err(ReplayError::Line {
+                file: self.file.clone(),
+                line: self.line,
+                message,
+            });
+        }
+        let number = |name: &str, s: &str| -> Result<f64, ReplayError> {
+            if s.is_empty() {
+                return Err(self.value_err(name, "empty value, expected a finite number".into()));
+            }
+            let v: f64 = s.parse().map_err(|_| {
+                self.value_err(
+                    name,
+                    format!("`{s}` is not a number, expected a finite number"),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(
+                    self.value_err(name, format!("{s} is not finite, expected a finite number"))
+                );
+            }
+            Ok(v)
+        };
+        let t = number("t", cells[0])?;
+        let depth = number("depth_m", cells[1])?;
+        if depth < 0.0 {
+            return Err(self.value_err(
+                "depth_m",
+                format!("{depth} m is negative, expected a penetration depth >= 0 m"),
+            ));
+        }
+        let radius = match l.radius {
+            Some(_) => {
+                let r = number("radius_m", cells[2])?;
+                if r <= 0.0 {
+                    return Err(self.value_err(
+                        "radius_m",
+                        format!("{r} m, expected an object radius > 0 m"),
+                    ));
+                }
+                r
+            }
+            None => DEFAULT_RADIUS_M,
+        };
+        let t_ac = match l.t_ac {
+            Some(_) => number("t_ac", cells[3])?,
+            None => DEFAULT_T_AC_COUNTS,
+        };
+        if let Some(prev) = self.prev_t {
+            if t <= prev {
+                return Err(self.value_err(
+                    "t",
+                    format!(
+                        "t = {t} s is not after the previous t = {prev} s, expected strictly increasing times"
+                    ),
+                ));
+            }
+            let step = t - prev;
+            match self.dt_s {
+                None => self.dt_s = Some(step),
+                Some(dt) => {
+                    if (step - dt).abs() > DT_TOLERANCE_S {
+                        return Err(self.value_err(
+                            "t",
+                            format!(
+                                "t = {t} s is {step} s after the previous t = {prev} s, expected the uniform step T_s = t[1] − t[0] = {dt} s (within {DT_TOLERANCE_S} s)"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        self.prev_t = Some(t);
+        self.rows += 1;
+        Ok(Sample {
+            t_s: t,
+            depth_m: depth,
+            radius_m: radius,
+            t_ac_counts: t_ac,
+        })
+    }
+
+    /// The error for a file that ends before the second data row.
+    fn too_short(&self) -> ReplayError {
+        ReplayError::Value {
+            file: self.file.clone(),
+            line: self.line + 1,
+            column: "t".into(),
+            message: format!(
+                "end of file after {} data row(s), expected at least 2 (the step T_s = t[1] − t[0] needs two)",
+                self.rows
+            ),
+        }
+    }
+}
+
+fn read_error(file: &str, line: u64, e: std::io::Error) -> ReplayError {
+    if e.kind() == std::io::ErrorKind::InvalidData {
+        ReplayError::Line {
+            file: file.to_owned(),
+            line,
+            message: "not valid UTF-8 text, expected a CSV text file".into(),
+        }
+    } else {
+        ReplayError::Read {
+            file: file.to_owned(),
+            source: e,
+        }
+    }
+}
+
+/// The replayed perception: one [`Row`] per [`Sample`].
+#[derive(Debug, Clone)]
+pub struct Replayer {
+    perception: Perception,
+}
+
+impl Replayer {
+    /// A quiet perception with step `dt_s` (s) from a configuration validated for replay.
+    pub fn new(cfg: &ArnsConfig, dt_s: f64) -> Result<Self, ReplayError> {
+        let perception = Perception::new(cfg, implied_joints(cfg), dt_s)
+            .map_err(|e| config_error("configuration", "", e.to_string()))?;
+        Ok(Self { perception })
+    }
+
+    /// One step. The sample must be valid (as [`StimulusReader`] returns them); an invalid
+    /// one gives `None` (the perception would have faulted into class IV).
+    pub fn step(&mut self, s: &Sample) -> Option<Row> {
+        let o = self.perception.step(s.depth_m, s.radius_m, s.t_ac_counts);
+        if o.fault.is_some() {
+            return None;
+        }
+        Some(Row {
+            t_s: s.t_s,
+            depth_m: s.depth_m,
+            r_delta: o.spikes[Channel::R],
+            r_eff: o.r_eff,
+            r_v: o.spikes[Channel::Rv],
+            p_sigma: o.spikes[Channel::P],
+            xi: o.spikes[Channel::Xi],
+            pain_class: o.pain.as_number(),
+            thermal_class: o.thermal.as_number(),
+        })
+    }
+}
+
+/// Replays a stimulus stream, handing each output row to `sink` (in order). Streams: memory
+/// is O(1) in the number of rows.
+pub fn replay<R: BufRead>(
+    reader: &mut StimulusReader<R>,
+    cfg: &ArnsConfig,
+    mut sink: impl FnMut(&Row) -> Result<(), ReplayError>,
+) -> Result<Stats, ReplayError> {
+    let file = reader.file().to_owned();
+    let Some(first) = reader.next_sample()? else {
+        return Err(reader.too_short());
+    };
+    let first_line = reader.line();
+    let Some(second) = reader.next_sample()? else {
+        return Err(reader.too_short());
+    };
+    let second_line = reader.line();
+    let dt = second.t_s - first.t_s;
+    let mut rep = Replayer::new(cfg, dt)?;
+    let mut last = second;
+    let mut feed = |rep: &mut Replayer, s: &Sample, line: u64| -> Result<(), ReplayError> {
+        let row = rep.step(s).ok_or_else(|| ReplayError::Line {
+            file: file.clone(),
+            line,
+            message: "the perception rejected this sample (out-of-range stimulus)".into(),
+        })?;
+        sink(&row)
+    };
+    feed(&mut rep, &first, first_line)?;
+    feed(&mut rep, &second, second_line)?;
+    while let Some(s) = reader.next_sample()? {
+        let line = reader.line();
+        feed(&mut rep, &s, line)?;
+        last = s;
+    }
+    Ok(Stats {
+        rows: reader.rows(),
+        dt_s: dt,
+        t_first_s: first.t_s,
+        t_last_s: last.t_s,
+    })
+}
+
+/// Validates a stimulus file completely without replaying it (`arns replay --dt-check`).
+pub fn check_file(input: &Path) -> Result<Stats, ReplayError> {
+    let mut reader = StimulusReader::open(input)?;
+    let mut first = None;
+    let mut last = None;
+    while let Some(s) = reader.next_sample()? {
+        first.get_or_insert(s.t_s);
+        last = Some(s.t_s);
+    }
+    match (first, last, reader.dt_s()) {
+        (Some(a), Some(b), Some(dt)) if reader.rows() >= 2 => Ok(Stats {
+            rows: reader.rows(),
+            dt_s: dt,
+            t_first_s: a,
+            t_last_s: b,
+        }),
+        _ => Err(reader.too_short()),
+    }
+}
+
+/// Replays `input` into `output`: writes `OUTPUT.partial` and renames it to `OUTPUT` on
+/// success; on any error the partial file is removed, so no file that looks complete is left.
+pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stats, ReplayError> {
+    let mut reader = StimulusReader::open(input)?;
+    let out_name = output.display().to_string();
+    let partial = with_suffix(output, ".partial");
+    let write_err = |source| ReplayError::Write {
+        file: out_name.clone(),
+        source,
+    };
+    let f = File::create(&partial).map_err(|source| ReplayError::Write {
+        file: partial.display().to_string(),
+        source,
+    })?;
+    let result = (|| {
+        let mut out = BufWriter::with_capacity(1 << 16, f);
+        out.write_all(OUTPUT_HEADER.as_bytes())
+            .and_then(|()| out.write_all(b"\n"))
+            .map_err(write_err)?;
+        let mut line = String::with_capacity(256);
+        let stats = replay(&mut reader, cfg, |row| {
+            line.clear();
+            row.write_csv(&mut line);
+            out.write_all(line.as_bytes()).map_err(write_err)
+        })?;
+        out.flush().map_err(write_err)?;
+        let f = out.into_inner().map_err(|e| write_err(e.into_error()))?;
+        f.sync_all().map_err(write_err)?;
+        drop(f);
+        std::fs::rename(&partial, output).map_err(write_err)?;
+        Ok(stats)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    result
+}

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Screenshot of the Rerun 0.36 web viewer showing a real `finger-press` recording.
+# Run from the repo root, as root, on Debian bookworm:  scripts/viewer-screenshot.sh
+# Writes docs/figures/viewer-finger-press.png (1600x1000).
+#
+# Why the web viewer: the native viewer under Xvfb shows a black window (llvmpipe);
+# the wasm web viewer in headless Chromium (SwiftShader) renders fine, but needs
+# ~45-60 s after page load before it has drawn (see shared notes, rerun-0.36.md),
+# and it then ingests the ~30 MiB recording slowly: about 7 s of sim_time per
+# minute of waiting (50 s wait -> data up to ~7 s, 150 s -> ~15 s), so the default
+# wait is long enough for the whole run (~20 s of sim_time).
+#
+# Env overrides: WAIT_S (default 230), WEB_PORT (9090), GRPC_PORT (9877), OUT_PNG.
+set -euo pipefail
+
+WAIT_S=${WAIT_S:-230}
+WEB_PORT=${WEB_PORT:-9090}
+GRPC_PORT=${GRPC_PORT:-9877}
+OUT_PNG=${OUT_PNG:-docs/figures/viewer-finger-press.png}
+[ -f Cargo.toml ] || { echo "viewer-screenshot: run from the repo root" >&2; exit 1; }
+start=$(date +%s)
+
+tmp=$(mktemp -d /tmp/viewer-shot.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT INT TERM
+
+# --- 1. tools -------------------------------------------------------------
+export DEBIAN_FRONTEND=noninteractive
+need=()
+for p in chromium python3-venv nodejs npm; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  echo "viewer-screenshot: apt-get install ${need[*]}" >&2
+  apt-get update -qq
+  apt-get install -y -qq "${need[@]}"
+fi
+
+echo "viewer-screenshot: pip install rerun-sdk==0.36.* (venv in $tmp)" >&2
+python3 -m venv "$tmp/venv"
+"$tmp/venv/bin/pip" install -q "rerun-sdk==0.36.*"
+RERUN="$tmp/venv/bin/rerun"
+
+echo "viewer-screenshot: npm install playwright-core" >&2
+mkdir -p "$tmp/pw"
+(cd "$tmp/pw" && npm init -y >/dev/null && npm install --silent --no-audit --no-fund playwright-core >/dev/null)
+
+# --- 2. recording ---------------------------------------------------------
+rrd="$tmp/finger-press.rrd"
+echo "viewer-screenshot: recording finger-press" >&2
+cargo run --release -- run finger-press --rrd "$rrd"
+[ -s "$rrd" ] || { echo "viewer-screenshot: no recording at $rrd" >&2; exit 1; }
+
+# --- 3. serve it (127.0.0.1 only) -----------------------------------------
+"$RERUN" --serve-web --bind 127.0.0.1 --web-viewer-port "$WEB_PORT" --port "$GRPC_PORT" \
+  "$rrd" >"$tmp/rerun.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 1 60); do
+  (exec 3<>"/dev/tcp/127.0.0.1/$WEB_PORT") 2>/dev/null && break
+  kill -0 "${pids[0]}" 2>/dev/null || { cat "$tmp/rerun.log" >&2; exit 1; }
+  sleep 0.5
+done
+
+# --- 4. screenshot --------------------------------------------------------
+cat >"$tmp/pw/shot.js" <<'JS'
+const { chromium } = require('playwright-core');
+(async () => {
+  const [url, out, waitS] = [process.argv[2], process.argv[3], +process.argv[4]];
+  const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: [
+    '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+    '--ignore-gpu-blocklist', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync', '--no-first-run'] });
+  const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
+  await page.goto(url);
+  await page.waitForTimeout(waitS * 1000);   // wasm viewer loads + renders on the CPU
+  await page.mouse.click(1000, 960);          // focus the (empty) streams area
+  await page.keyboard.press('End');           // time cursor to the end of the recording
+  await page.waitForTimeout(10000);
+  await page.screenshot({ path: out });
+  await browser.close();
+})().catch(e => { console.error(e); process.exit(1); });
+JS
+url="http://127.0.0.1:$WEB_PORT?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A$GRPC_PORT%2Fproxy"
+echo "viewer-screenshot: screenshot (waits ${WAIT_S}+10 s)" >&2
+mkdir -p "$(dirname "$OUT_PNG")"
+(cd "$tmp/pw" && node shot.js "$url" "$tmp/shot.png" "$WAIT_S")
+cp "$tmp/shot.png" "$OUT_PNG"
+echo "viewer-screenshot: wrote $OUT_PNG ($(stat -c %s "$OUT_PNG") bytes) in $(( $(date +%s) - start )) s" >&2
