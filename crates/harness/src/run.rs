@@ -9,9 +9,10 @@ use mujoco::{Data, Model, ObjType, Warning};
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use crate::baseline::Baseline;
 use crate::catalog::{Catalog, Loaded};
 use crate::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::script::{Fired, Script};
 use crate::sense::TissueSensor;
 use crate::thermal::ThermalSensor;
@@ -46,7 +47,12 @@ impl Prepared {
             ScenarioError::new(
                 &file,
                 "model",
-                format!("MuJoCo cannot load {}: {e}", path.display()),
+                // One line: MuJoCo's XML errors span several (error code, line number).
+                format!(
+                    "MuJoCo cannot load {}: {}",
+                    path.display(),
+                    e.to_string().trim().replace('\n', " ")
+                ),
             )
         })?;
         let sc = loaded.scenario;
@@ -92,6 +98,16 @@ impl Prepared {
             Some(k) => qpos_adr.iter().map(|&a| model.key_qpos(k)[a]).collect(),
             None => vec![0.0; n],
         };
+        // Resolve the event and tissue names now, so that a misspelt body, joint or geom is
+        // bad input (exit 2, before any output file exists), not a failure at t = 0.
+        Script::new(&sc, &model, &file)?;
+        TissueSensor::new(
+            &model,
+            &r.tissue_geoms,
+            dof_adr.clone(),
+            r.default_object_radius_m,
+            &file,
+        )?;
         Ok(Self {
             joint_names: r.joints.clone(),
             scenario: sc,
@@ -109,6 +125,12 @@ impl Prepared {
     pub fn n_joints(&self) -> usize {
         self.qpos_adr.len()
     }
+}
+
+/// The controller closing the loop (`Scenario::controller`).
+enum Controller {
+    Arns(Box<Nervous>),
+    Baseline(Box<Baseline>),
 }
 
 /// One pain-class transition.
@@ -244,7 +266,7 @@ fn run_inner(
             return summary;
         }
     }
-    let mut nervous = match Nervous::new(&sc.arns, n, &prep.q_task, dt) {
+    let nervous = match Nervous::new(&sc.arns, n, &prep.q_task, dt) {
         Ok(nv) => nv,
         Err(e) => {
             fail(
@@ -300,6 +322,15 @@ fn run_inner(
     let mut prev_thermal = 1u8;
     let mut prev_contact = false;
     let mut badqacc = data.warning_count(Warning::BadQacc);
+    // The controller in the loop; the baseline reads the force measured in the previous step.
+    let mut controller = match sc.controller {
+        ControllerKind::Arns => Controller::Arns(Box::new(nervous)),
+        ControllerKind::Baseline(cfg) => {
+            Controller::Baseline(Box::new(Baseline::new(&cfg, &sc.arns, &prep.q_task, dt)))
+        }
+    };
+    let mut measured_force_n = 0.0_f64;
+    let mut badctrl = data.warning_count(Warning::BadCtrl);
 
     let emit = |recorders: &mut [&mut dyn Recorder], io: &mut std::io::Result<()>, ev: Event| {
         for r in recorders.iter_mut() {
@@ -325,7 +356,10 @@ fn run_inner(
         }
         script.apply(t, dt, &mut data, &mut fired);
         if fired.reset {
-            nervous.reset();
+            match &mut controller {
+                Controller::Arns(nv) => nv.reset(),
+                Controller::Baseline(b) => b.reset(),
+            }
         }
         if let Err(e) = data.step1() {
             summary.status = error_status(t, e);
@@ -362,7 +396,10 @@ fn run_inner(
             mass: &sensor.mass,
             gravity_torque: &sensor.gravity,
         };
-        let out = nervous.step(&stim, &robot);
+        let out = match &mut controller {
+            Controller::Arns(nv) => nv.step(&stim, &robot),
+            Controller::Baseline(b) => b.step(&stim, &robot, measured_force_n),
+        };
         let tau_finite = out.tau.iter().all(|x| x.is_finite());
         {
             let ctrl = data.ctrl_mut();
@@ -375,6 +412,7 @@ fn run_inner(
             break;
         }
         let (force_n, stress_pa, force_w) = sensor.forces(&data, &sample, e_star);
+        measured_force_n = force_n;
         summary.peak.depth_m = summary.peak.depth_m.max(sample.depth_m);
         summary.peak.force_n = summary.peak.force_n.max(force_n);
         summary.peak.stress_pa = summary.peak.stress_pa.max(stress_pa);
@@ -484,11 +522,17 @@ fn run_inner(
             break;
         }
         // Divergence: MuJoCo's BADQACC (it reset the state) or any non-finite state/torque.
+        // BADCTRL: MuJoCo found a torque beyond 1e10 and zeroed every ctrl, so the
+        // commanded law was not applied; the run would go on as if it had been.
         let now_bad = data.warning_count(Warning::BadQacc);
+        let now_badctrl = data.warning_count(Warning::BadCtrl);
         let state_finite = data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite());
-        if now_bad > badqacc || !state_finite || !tau_finite {
+        if now_bad > badqacc || now_badctrl > badctrl || !state_finite || !tau_finite {
             let reason = if now_bad > badqacc {
                 "MuJoCo reported mjWARN_BADQACC (unstable or NaN acceleration)".to_owned()
+            } else if now_badctrl > badctrl {
+                "MuJoCo reported mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)"
+                    .to_owned()
             } else if !tau_finite {
                 "non-finite joint torque".to_owned()
             } else {
@@ -507,6 +551,7 @@ fn run_inner(
             break;
         }
         badqacc = now_bad;
+        badctrl = now_badctrl;
     }
     summary.mujoco_warnings = data
         .warnings()

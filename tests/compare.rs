@@ -1,0 +1,388 @@
+//! `arns compare` and the baseline controller: the table against its CSV traces, the
+//! baseline's reflex (reacts within one step above threshold, nothing below), and bad
+//! baseline configuration (exit 2 naming the JSON path).
+
+mod common;
+
+use std::path::Path;
+
+use harness::baseline::{BaselineConfig, Reaction};
+use harness::record::{Event, Recorder, StepRecord};
+use harness::scenario::ControllerKind;
+use serde_json::Value;
+
+/// A CSV trace read back by name (independently of `src/commands/compare.rs`).
+struct Csv {
+    cols: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    fn read(path: &Path) -> Self {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        let mut lines = text.lines();
+        let cols = lines
+            .next()
+            .expect("header")
+            .split(',')
+            .map(str::to_owned)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+            .collect();
+        Csv { cols, rows }
+    }
+    fn col(&self, name: &str) -> Vec<f64> {
+        let c = self
+            .cols
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        self.rows.iter().map(|r| r[c]).collect()
+    }
+    fn joints(&self, prefix: &str) -> Vec<Vec<f64>> {
+        let n = self.cols.iter().filter(|h| h.starts_with("q_")).count();
+        let cs: Vec<Vec<f64>> = (1..=n).map(|i| self.col(&format!("{prefix}{i}"))).collect();
+        (0..self.rows.len())
+            .map(|k| cs.iter().map(|c| c[k]).collect())
+            .collect()
+    }
+}
+
+/// The table's numbers recomputed from a trace: (peak force, peak depth, time in contact,
+/// time to return).
+fn recompute(csv: &Csv) -> (f64, f64, f64, Option<f64>) {
+    let t = csv.col("t");
+    let depth = csv.col("depth_m");
+    let force = csv.col("force_n");
+    let q = csv.joints("q_");
+    let qd = csv.joints("qd_");
+    let dt = t[1] - t[0];
+    let peak_f = force.iter().cloned().fold(0.0, f64::max);
+    let peak_d = depth.iter().cloned().fold(0.0, f64::max);
+    let in_contact = depth.iter().filter(|d| **d > 0.0).count() as f64 * dt;
+    let tol = 0.1_f64.to_radians();
+    let last = depth.iter().rposition(|d| *d > 0.0);
+    let ret = last.map(|k| k + 1).filter(|k| *k < t.len()).and_then(|k0| {
+        // Forward scan: the start of the settled run that reaches the end.
+        let mut start = None;
+        for k in k0..t.len() {
+            let ok = (0..q[k].len()).all(|i| {
+                (q[k][i] - qd[0][i]).abs() < tol && ((q[k][i] - q[k - 1][i]) / dt).abs() < 0.01
+            });
+            if !ok {
+                start = None;
+            } else if start.is_none() {
+                start = Some(k);
+            }
+        }
+        start.map(|s| t[s] - t[k0])
+    });
+    (peak_f, peak_d, in_contact, ret)
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs())),
+        "{what}: {a} vs {b}"
+    );
+}
+
+fn compare_scenario(name: &str) {
+    let dir = common::scratch(&format!("compare-{name}"));
+    let out = dir.join("out");
+    let o = common::arns()
+        .args(["compare", name, "--out"])
+        .arg(&out)
+        .output()
+        .expect("spawn arns");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("compare.md")).expect("compare.md");
+    for text in [&*stdout, &md] {
+        assert!(text.contains("| arns |"), "{text}");
+        assert!(text.contains("| baseline |"), "{text}");
+    }
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let rows = report["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 2);
+    let mut finals = Vec::new();
+    for (row, label) in rows.iter().zip(["arns", "baseline"]) {
+        assert_eq!(row["controller"], label);
+        assert_eq!(row["status"], "completed");
+        let csv = Csv::read(&out.join(row["csv"].as_str().unwrap()));
+        let (f, d, c, r) = recompute(&csv);
+        close(row["peak_force_n"].as_f64().unwrap(), f, "peak force");
+        close(row["peak_depth_m"].as_f64().unwrap(), d, "peak depth");
+        close(
+            row["time_in_contact_s"].as_f64().unwrap(),
+            c,
+            "time in contact",
+        );
+        match (row["time_to_return_s"].as_f64(), r) {
+            (Some(a), Some(b)) => close(a, b, "time to return"),
+            (None, None) => {}
+            (a, b) => panic!("{label}: time to return {a:?} vs recomputed {b:?}"),
+        }
+        assert!(f > 0.0 && c > 0.0, "{label}: no contact in {name}");
+        let pain = csv.col("pain_class");
+        let final_state = row["final_state"].as_str().unwrap().to_owned();
+        if label == "baseline" {
+            // No spikes, no pain classes.
+            assert!(pain.iter().all(|p| *p == 1.0), "baseline left class I");
+            for c in ["p_sigma", "r_delta", "r_eff", "r_v", "xi"] {
+                assert!(csv.col(c).iter().all(|v| *v == 0.0), "baseline {c} ≠ 0");
+            }
+            assert!(csv.col("thermal_class").iter().all(|p| *p == 1.0));
+            assert!(
+                ["task", "returning", "holding", "stopped"].contains(&final_state.as_str()),
+                "{final_state}"
+            );
+            // Its final state is derivable from the CSV: task ⇔ last qd = first qd.
+            let qd = csv.joints("qd_");
+            assert_eq!(final_state == "task", qd.last() == qd.first());
+        } else {
+            let last = *pain.last().unwrap() as usize;
+            let roman = ["I", "II", "III", "IV"][last - 1];
+            assert_eq!(final_state, format!("pain {roman}"));
+            assert!(
+                pain.iter().any(|p| *p > 1.0),
+                "the aRNS never felt pain in {name}"
+            );
+        }
+        finals.push((final_state, f, c));
+    }
+    assert_ne!(finals[0], finals[1], "aRNS and baseline rows are identical");
+    assert_ne!(finals[0].0, finals[1].0, "same final state");
+}
+
+#[test]
+fn compare_repeated_impact_matches_its_csvs() {
+    compare_scenario("repeated-impact");
+}
+
+#[test]
+fn compare_finger_press_matches_its_csvs() {
+    compare_scenario("finger-press");
+}
+
+/// Keeps what the reflex tests need from each step.
+#[derive(Default)]
+struct Collect {
+    force: Vec<f64>,
+    depth: Vec<f64>,
+    pain: Vec<u8>,
+    q: Vec<Vec<f64>>,
+    q_d: Vec<Vec<f64>>,
+}
+
+impl Recorder for Collect {
+    fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
+        self.force.push(r.force_n);
+        self.depth.push(r.depth_m);
+        self.pain.push(r.pain_class);
+        self.q.push(r.q.to_vec());
+        self.q_d.push(r.q_d.to_vec());
+        Ok(())
+    }
+    fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn finish(&mut self, _complete: bool) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// finger-press up to `duration_s` with the baseline `cfg`.
+fn run_baseline(cfg: BaselineConfig, duration_s: f64) -> Collect {
+    let mut loaded = common::load("finger-press");
+    loaded.scenario.controller = ControllerKind::Baseline(cfg);
+    loaded.scenario.duration_s = duration_s;
+    let mut c = Collect::default();
+    let s = common::run_loaded(loaded, &mut [&mut c]);
+    assert!(s.complete);
+    c
+}
+
+/// Press 2 of finger-press starts at 9 s and exceeds 5 N.
+const UNTIL_PRESS_2_S: f64 = 9.5;
+
+fn first_above(c: &Collect, f: f64) -> usize {
+    c.force
+        .iter()
+        .position(|v| *v > f)
+        .expect("no force above the threshold")
+}
+
+#[test]
+fn baseline_retract_changes_q_d_one_step_after_the_crossing() {
+    let c = run_baseline(
+        BaselineConfig {
+            force_threshold_n: 5.0,
+            torque_threshold_nm: 1e9,
+            ..Default::default()
+        },
+        UNTIL_PRESS_2_S,
+    );
+    let k = first_above(&c, 5.0);
+    assert!(c.depth[k + 1] > 0.0, "contact ended at the crossing");
+    assert!(
+        c.q_d[..=k].iter().all(|qd| *qd == c.q_d[0]),
+        "q_d moved before the crossing"
+    );
+    assert_ne!(
+        c.q_d[k + 1],
+        c.q_d[0],
+        "no reaction in the step after the crossing"
+    );
+    // The retraction is a small joint displacement (1 cm at the fingertip).
+    let dq = c.q_d[k + 1]
+        .iter()
+        .zip(&c.q_d[0])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(dq > 1e-4 && dq < 0.1, "{dq} rad");
+    assert!(c.pain.iter().all(|p| *p == 1));
+}
+
+#[test]
+fn baseline_stop_holds_the_position_of_the_step_after_the_crossing() {
+    let c = run_baseline(
+        BaselineConfig {
+            force_threshold_n: 5.0,
+            torque_threshold_nm: 1e9,
+            reaction: Reaction::Stop,
+            ..Default::default()
+        },
+        UNTIL_PRESS_2_S,
+    );
+    let k = first_above(&c, 5.0);
+    assert!(c.q_d[..=k].iter().all(|qd| *qd == c.q_d[0]));
+    assert_eq!(
+        c.q_d[k + 1],
+        c.q[k + 1],
+        "q_d is not the q of the reaction step"
+    );
+    assert_ne!(c.q_d[k + 1], c.q_d[0]);
+    // Held: while in contact q_d stays there.
+    let mut j = k + 1;
+    while j < c.depth.len() && c.depth[j] > 0.0 {
+        assert_eq!(c.q_d[j], c.q_d[k + 1]);
+        j += 1;
+    }
+}
+
+#[test]
+fn baseline_torque_threshold_alone_triggers() {
+    let c = run_baseline(
+        BaselineConfig {
+            force_threshold_n: 1e9,
+            torque_threshold_nm: 2.0,
+            ..Default::default()
+        },
+        UNTIL_PRESS_2_S,
+    );
+    let k = c
+        .q_d
+        .iter()
+        .position(|qd| *qd != c.q_d[0])
+        .expect("the torque threshold never triggered");
+    // It reacted in contact to a measured force (previous row) of ≥ 2 N·m / ‖J_cᵀ u_c‖
+    // (‖J_cᵀ u_c‖ ≈ 0.4 m in this posture, so ≈ 5 N), and only after the first press (≈ 3 N).
+    assert!(
+        c.depth[k] > 0.0 && c.force[k - 1] > 3.5,
+        "{}",
+        c.force[k - 1]
+    );
+    assert!(k > 9000, "reacted at row {k}");
+}
+
+#[test]
+fn baseline_below_threshold_does_nothing() {
+    // Default thresholds, first press only (≈ 3 N): no reaction.
+    let c = run_baseline(BaselineConfig::default(), 8.0);
+    assert!(c.depth.iter().any(|d| *d > 0.0), "no contact");
+    let peak = c.force.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 1.0 && peak < 5.0, "{peak}");
+    assert!(
+        c.q_d.iter().all(|qd| *qd == c.q_d[0]),
+        "q_d moved below threshold"
+    );
+    // High thresholds on the whole scenario: never reacts either.
+    let c = run_baseline(
+        BaselineConfig {
+            force_threshold_n: 1e3,
+            torque_threshold_nm: 1e3,
+            ..Default::default()
+        },
+        UNTIL_PRESS_2_S,
+    );
+    assert!(c.force.iter().any(|f| *f > 5.0));
+    assert!(c.q_d.iter().all(|qd| *qd == c.q_d[0]));
+}
+
+fn write_with_controller(dir: &Path, name: &str, controller: Value) -> std::path::PathBuf {
+    let o = common::arns()
+        .args(["show", "finger-press"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let mut v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["controller"] = controller;
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    p
+}
+
+#[test]
+fn bad_baseline_config_exits_2_naming_the_json_path() {
+    let dir = common::scratch("compare-bad");
+    let cases = [
+        (
+            serde_json::json!({"baseline": {"force_threshold_n": -1.0}}),
+            "controller.baseline.force_threshold_n",
+        ),
+        (
+            serde_json::json!({"baseline": {"torque_threshold_nm": -5.0}}),
+            "controller.baseline.torque_threshold_nm",
+        ),
+        (
+            serde_json::json!({"baseline": {"reaction": "explode"}}),
+            "controller.baseline.reaction",
+        ),
+        (
+            serde_json::json!({"baseline": {"retract_m": -0.01}}),
+            "controller.baseline.retract_m",
+        ),
+        (serde_json::json!("pid"), "controller"),
+    ];
+    for (i, (controller, path)) in cases.into_iter().enumerate() {
+        let file = write_with_controller(&dir, &format!("bad{i}.json"), controller);
+        for cmd in ["validate", "compare", "run"] {
+            let mut c = common::arns();
+            c.arg(cmd).arg(&file).current_dir(&dir);
+            if cmd == "run" {
+                c.arg("--no-rrd");
+            }
+            let o = c.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {path}: {err}");
+            assert!(err.contains(&format!("`{path}`")), "{cmd}: {err}");
+        }
+    }
+    // Nothing was written for the rejected compare runs.
+    assert!(!dir.join("compare-finger-press").exists());
+    // A valid baseline file is accepted.
+    let ok = write_with_controller(
+        &dir,
+        "ok.json",
+        serde_json::json!({"baseline": {"reaction": "stop", "hold_s": 0.5}}),
+    );
+    let o = common::arns().arg("validate").arg(&ok).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
