@@ -124,7 +124,7 @@ impl TissueSensor {
                 continue;
             }
             let d = c.depth_m();
-            if d > 0.0 && best.map_or(true, |(_, bd)| d > bd) {
+            if d > 0.0 && best.is_none_or(|(_, bd)| d > bd) {
                 best = Some((i, d));
             }
         }

@@ -59,6 +59,7 @@ pub struct SpdSqrt {
     a: DMatrix<f64>,
     work: DMatrix<f64>,
     tmp: DMatrix<f64>,
+    msym: DMatrix<f64>,
     v: DMatrix<f64>,
     valid: bool,
     solves: u64,
@@ -72,6 +73,7 @@ impl SpdSqrt {
             a: DMatrix::zeros(n, n),
             work: DMatrix::zeros(n, n),
             tmp: DMatrix::zeros(n, n),
+            msym: DMatrix::zeros(n, n),
             v: DMatrix::identity(n, n),
             valid: false,
             solves: 0,
@@ -115,30 +117,58 @@ impl SpdSqrt {
                 }
             }
         }
+        // The 7-joint arm gets a copy of the kernels with n known at compile time (short fixed
+        // loops, unrolled); the arithmetic is the same either way.
+        if n == 7 {
+            self.solve(m, 7)?;
+        } else {
+            self.solve(m, n)?;
+        }
+        self.m_cached.copy_from(m);
+        self.valid = true;
+        Ok(&self.a)
+    }
+
+    /// Eigen-decomposition of the validated `m` (n×n) and A = V Λ^{1/2} Vᵀ into `self.a`.
+    #[inline(always)]
+    fn solve(&mut self, m: &DMatrix<f64>, n: usize) -> Result<(), NotSpd> {
         // Warm start: work = Vᵀ Msym V (cold start every 256 solves against drift).
+        //
+        // Performance: all products below run on the column-major slices of the matrices
+        // (contiguous columns, no per-element bounds checks) and evaluate exactly the same
+        // floating-point operations in the same order as the textbook triple loops, so the
+        // result is bit-identical to them: Msym(i,k) = 0.5 (M(i,k) + M(k,i)) is formed once
+        // (it is symmetric bit for bit, so column i of Msym is row i), and
+        // tmp(i,j) = Σ_k Msym(i,k) V(k,j), work(i,j) = Σ_k V(k,i) tmp(k,j) are dot products of
+        // two columns, accumulated from 0.0 in ascending k.
         if self.solves.is_multiple_of(256) {
             self.v.fill_with_identity();
         }
-        for i in 0..n {
-            for j in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc += 0.5 * (m[(i, k)] + m[(k, i)]) * self.v[(k, j)];
+        {
+            let ms = self.msym.as_mut_slice();
+            for k in 0..n {
+                for i in 0..n {
+                    ms[k * n + i] = 0.5 * (m[(i, k)] + m[(k, i)]);
                 }
-                self.tmp[(i, j)] = acc;
             }
-        }
-        for i in 0..n {
+            let v = self.v.as_slice();
+            let tmp = self.tmp.as_mut_slice();
             for j in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc += self.v[(k, i)] * self.tmp[(k, j)];
+                let vj = &v[j * n..(j + 1) * n];
+                for i in 0..n {
+                    tmp[j * n + i] = dot0(&ms[i * n..(i + 1) * n], vj);
                 }
-                self.work[(i, j)] = acc;
+            }
+            let work = self.work.as_mut_slice();
+            for j in 0..n {
+                let tj = &tmp[j * n..(j + 1) * n];
+                for i in 0..n {
+                    work[j * n + i] = dot0(&v[i * n..(i + 1) * n], tj);
+                }
             }
         }
         self.solves += 1;
-        jacobi(&mut self.work, &mut self.v)?;
+        jacobi(&mut self.work, &mut self.v, n)?;
         let mut lmax = 0.0_f64;
         for i in 0..n {
             lmax = lmax.max(self.work[(i, i)]);
@@ -150,35 +180,57 @@ impl SpdSqrt {
             }
             self.work[(i, i)] = l.sqrt();
         }
-        for i in 0..n {
-            for j in 0..=i {
-                let mut acc = 0.0;
+        // A(i,j) = Σ_k (V(i,k) w_k) V(j,k): rows of V are the columns of Vᵀ (kept in `tmp`),
+        // the square roots w_k of the eigenvalues are gathered into the first column of `work`.
+        {
+            let v = self.v.as_slice();
+            let vt = self.tmp.as_mut_slice();
+            for i in 0..n {
                 for k in 0..n {
-                    acc += self.v[(i, k)] * self.work[(k, k)] * self.v[(j, k)];
+                    vt[i * n + k] = v[k * n + i];
                 }
-                self.a[(i, j)] = acc;
-                self.a[(j, i)] = acc;
+            }
+            let work = self.work.as_mut_slice();
+            for k in 0..n {
+                work[k] = work[k * n + k];
+            }
+            let w = &work[..n];
+            let a = self.a.as_mut_slice();
+            for i in 0..n {
+                let vi = &vt[i * n..(i + 1) * n];
+                for j in 0..=i {
+                    let vj = &vt[j * n..(j + 1) * n];
+                    let mut acc = 0.0;
+                    for ((x, wk), y) in vi.iter().zip(w).zip(vj) {
+                        acc += x * wk * y;
+                    }
+                    a[j * n + i] = acc;
+                    a[i * n + j] = acc;
+                }
             }
         }
-        self.m_cached.copy_from(m);
-        self.valid = true;
-        Ok(&self.a)
+        Ok(())
     }
 }
 
 /// Cyclic Jacobi on a symmetric matrix `a` (in place, becomes diagonal), accumulating the
 /// rotations into `v` (a_in = v a_out vᵀ when v starts as identity).
-fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) -> Result<(), NotSpd> {
-    let n = a.nrows();
+#[inline(always)]
+fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, n: usize) -> Result<(), NotSpd> {
+    // Column-major slices: A(k,p) = a[p n + k]. Same operations, same order as the indexed
+    // loops (column update of A, then row update, then V), without bounds checks.
+    debug_assert_eq!(n, a.nrows());
+    let a = a.as_mut_slice();
+    let v = v.as_mut_slice();
     for _sweep in 0..60 {
         let mut rotated = false;
         for p in 0..n {
             for q in (p + 1)..n {
-                let apq = a[(p, q)];
-                let (app, aqq) = (a[(p, p)], a[(q, q)]);
+                let apq = a[q * n + p];
+                let (app, aqq) = (a[p * n + p], a[q * n + q]);
                 if apq.abs() <= 1e-300 || apq.abs() <= 1e-17 * (app.abs() * aqq.abs()).sqrt() {
-                    a[(p, q)] = 0.0;
-                    a[(q, p)] = 0.0;
+                    a[q * n + p] = 0.0;
+                    a[p * n + q] = 0.0;
                     continue;
                 }
                 rotated = true;
@@ -186,23 +238,15 @@ fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) -> Result<(), NotSpd> {
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
+                rotate_columns(a, n, p, q, c, s);
+                for col in a.chunks_exact_mut(n) {
+                    let (apk, aqk) = (col[p], col[q]);
+                    col[p] = c * apk - s * aqk;
+                    col[q] = s * apk + c * aqk;
                 }
-                for k in 0..n {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
-                }
-                a[(p, q)] = 0.0;
-                a[(q, p)] = 0.0;
-                for k in 0..n {
-                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
-                    v[(k, p)] = c * vkp - s * vkq;
-                    v[(k, q)] = s * vkp + c * vkq;
-                }
+                a[q * n + p] = 0.0;
+                a[p * n + q] = 0.0;
+                rotate_columns(v, n, p, q, c, s);
             }
         }
         if !rotated {
@@ -210,6 +254,29 @@ fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) -> Result<(), NotSpd> {
         }
     }
     Err(NotSpd)
+}
+
+/// Columns p < q of the column-major n×n `m`: (m_p, m_q) ← (c m_p − s m_q, s m_p + c m_q).
+#[inline(always)]
+fn rotate_columns(m: &mut [f64], n: usize, p: usize, q: usize, c: f64, s: f64) {
+    let (lo, hi) = m.split_at_mut(q * n);
+    let cp = &mut lo[p * n..(p + 1) * n];
+    let cq = &mut hi[..n];
+    for (x, y) in cp.iter_mut().zip(cq.iter_mut()) {
+        let (xp, xq) = (*x, *y);
+        *x = c * xp - s * xq;
+        *y = s * xp + c * xq;
+    }
+}
+
+/// Σ_k x_k y_k accumulated from 0.0 in ascending k (the order of the reference loops).
+#[inline(always)]
+fn dot0(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for (a, b) in x.iter().zip(y) {
+        acc += a * b;
+    }
+    acc
 }
 
 /// Damping matrix of Eq. (15): D = A D_ξ K1 + K1 D_ξ A = ζ (A K1 + K1 A), K1 = √K_d, written

@@ -1,0 +1,368 @@
+//! Harness overhead on the `finger-press` scenario (scene_touch.xml, 7-DoF LWR4+, 1 kHz).
+//!
+//! (a) bare MuJoCo: the scenario's script (mocap finger), `mj_step1`, a fixed PD + bias
+//!     control ctrl = K(q0 − q) − D q̇ + qfrc_bias, `mj_step2`;
+//! (b) the full loop: `harness::run::run` with no recorders (sense, √M, τ_G, aRNS, ...).
+//!
+//! Both run the same number of steps of the same model with the same scripted events. The
+//! two are interleaved (a, b, a, b, ...) `ARNS_BENCH_REPS` times (default 7) and the median
+//! of the per-pair ratios b/a is reported, so that load from other processes on the machine
+//! affects both sides alike. `ARNS_BENCH_SECONDS` shortens the simulated duration (default:
+//! the scenario's 24 s).
+//!
+//! A counting global allocator checks that the per-step path allocates nothing after
+//! start-up: a recorder reads the allocation counter at every `record_step`, so the count
+//! between two consecutive steps is the allocations of one step (event steps — labels,
+//! transition notes — are reported separately).
+//!
+//! Run: `cargo bench -p arns-harness --bench loop` (without `--bench` in its arguments, as
+//! under `cargo test --all-targets`, it only does a 0.3 s smoke run).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use harness::catalog::{Catalog, Loaded};
+use harness::record::{Event, Recorder, StepRecord};
+use harness::run::{run, Prepared, RunOptions};
+use harness::script::{Fired, Script};
+use mujoco::{Data, ObjType};
+
+struct Counting;
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocs() -> u64 {
+    ALLOCS.load(Ordering::Relaxed)
+}
+
+const EMPTY: Catalog = Catalog {
+    models: &[],
+    scenarios: &[],
+};
+
+/// `cargo bench` passes `--bench`; `cargo test --all-targets` (scripts/test.sh) runs this
+/// binary without it: then only a short smoke run (0.3 s simulated, one pair) is done, so the
+/// test suite neither spends the bench's time nor depends on timings.
+fn smoke_mode() -> bool {
+    !std::env::args().any(|a| a == "--bench")
+}
+
+fn prepared() -> Prepared {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let scen = root.join("scenarios/finger-press.json");
+    let mut loaded: Loaded = EMPTY
+        .load_scenario(scen.to_str().expect("utf-8 path"))
+        .expect("finger-press.json");
+    loaded.scenario.model = root
+        .join("models")
+        .join(&loaded.scenario.model)
+        .canonicalize()
+        .expect("model file")
+        .to_string_lossy()
+        .into_owned();
+    if let Some(s) = std::env::var("ARNS_BENCH_SECONDS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        loaded.scenario.duration_s = s;
+    }
+    if smoke_mode() {
+        loaded.scenario.duration_s = loaded.scenario.duration_s.min(0.3);
+    }
+    Prepared::new(&EMPTY, loaded).expect("prepare finger-press")
+}
+
+/// (a): bare mj_step1 + PD/bias + mj_step2 with the same script. Returns (seconds, allocs).
+fn bare(prep: &Prepared) -> (f64, u64) {
+    let sc = &prep.scenario;
+    let model = prep.model.clone();
+    let dt = sc.timestep_s;
+    let mut data = Data::new(model.clone()).expect("data");
+    let key = sc
+        .robot
+        .keyframe
+        .as_ref()
+        .and_then(|k| model.name_to_id(ObjType::Key, k));
+    if let Some(k) = key {
+        data.reset_to_keyframe(k).expect("keyframe");
+    }
+    let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
+    let mut fired = Fired::default();
+    let ids = |kind, names: &[String]| -> Vec<usize> {
+        names
+            .iter()
+            .map(|n| model.name_to_id(kind, n).expect("name"))
+            .collect()
+    };
+    let jnt = ids(ObjType::Joint, &sc.robot.joints);
+    let act = ids(ObjType::Actuator, &sc.robot.actuators);
+    let qadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_qposadr(j)).collect();
+    let dadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_dofadr(j)).collect();
+    let q0: Vec<f64> = qadr.iter().map(|&a| data.qpos()[a]).collect();
+    let (kp, kd) = (500.0, 20.0);
+    let n = jnt.len();
+    let mut tau = vec![0.0; n];
+    let a0 = allocs();
+    let t0 = Instant::now();
+    for k in 0..sc.steps() {
+        script.apply(k as f64 * dt, dt, &mut data, &mut fired);
+        data.step1().expect("step1");
+        {
+            let (qp, qv, b) = (data.qpos(), data.qvel(), data.qfrc_bias());
+            for i in 0..n {
+                tau[i] = kp * (q0[i] - qp[qadr[i]]) - kd * qv[dadr[i]] + b[dadr[i]];
+            }
+        }
+        let ctrl = data.ctrl_mut();
+        for i in 0..n {
+            ctrl[act[i]] = tau[i];
+        }
+        data.step2().expect("step2");
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    (secs, allocs() - a0)
+}
+
+/// (b): the full loop, no recorders. Returns (seconds, allocs).
+fn full(prep: &Prepared) -> (f64, u64) {
+    let a0 = allocs();
+    let t0 = Instant::now();
+    let s = run(prep, &mut [], &RunOptions::default()).expect("run");
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(s.complete);
+    (secs, allocs() - a0)
+}
+
+/// Prototype of a cheaper, bit-identical τ_G for the `mujoco` wrapper (not used by the
+/// harness): after `mj_step1` the main data already holds the kinematics of q (`cinert`,
+/// `cdof`, from `mj_kinematics` + `mj_comPos` on the same qpos/mocap), so the scratch only needs
+/// them copied, q̇ = 0, `mj_comVel` and `mj_rne(flg_acc = 0)`. Skips the scratch's
+/// `mj_kinematics` + `mj_comPos`.
+fn gravity_after_step1(data: &Data, scratch: &mut Data, out: &mut [f64]) {
+    let model = data.model().clone();
+    let (nbody, nv) = (model.nbody(), model.nv());
+    assert_eq!(out.len(), nv);
+    // SAFETY: both datas belong to `model` (same Arc), arrays are sized by its nbody/nv as
+    // mjdata.h documents; `out` has nv elements; no other reference to the scratch is live.
+    unsafe {
+        let m = model.as_ptr();
+        let d = data.as_ptr();
+        let s = scratch.as_mut_ptr();
+        std::ptr::copy_nonoverlapping((*d).cinert, (*s).cinert, 10 * nbody);
+        std::ptr::copy_nonoverlapping((*d).cdof, (*s).cdof, 6 * nv);
+        std::slice::from_raw_parts_mut((*s).qvel, nv).fill(0.0);
+        mujoco::sys::mj_comVel(m, s);
+        mujoco::sys::mj_rne(m, s, 0, out.as_mut_ptr());
+    }
+}
+
+/// Runs the bare loop and computes τ_G both ways each step: checks bit equality, times each.
+fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
+    let sc = &prep.scenario;
+    let model = prep.model.clone();
+    let dt = sc.timestep_s;
+    let mut data = Data::new(model.clone()).expect("data");
+    if let Some(k) = sc
+        .robot
+        .keyframe
+        .as_ref()
+        .and_then(|k| model.name_to_id(ObjType::Key, k))
+    {
+        data.reset_to_keyframe(k).expect("keyframe");
+    }
+    let mut s1 = Data::new(model.clone()).expect("scratch");
+    let mut s2 = Data::new(model.clone()).expect("scratch");
+    let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
+    let mut fired = Fired::default();
+    let nv = model.nv();
+    let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
+    let (mut t1, mut t2) = (0.0, 0.0);
+    let mut mismatches = 0;
+    for k in 0..sc.steps() {
+        script.apply(k as f64 * dt, dt, &mut data, &mut fired);
+        data.step1().expect("step1");
+        let a = Instant::now();
+        data.gravity_torque(&mut s1, &mut g1).expect("gravity");
+        let b = Instant::now();
+        gravity_after_step1(&data, &mut s2, &mut g2);
+        let c = Instant::now();
+        t1 += (b - a).as_secs_f64();
+        t2 += (c - b).as_secs_f64();
+        if g1.iter().zip(&g2).any(|(x, y)| x.to_bits() != y.to_bits()) {
+            mismatches += 1;
+        }
+        // Hold the arm with gravity compensation so the state moves through the scenario.
+        let ctrl = data.ctrl_mut();
+        for (i, c) in ctrl.iter_mut().enumerate().take(7) {
+            *c = g1[i];
+        }
+        data.step2().expect("step2");
+    }
+    let n = sc.steps();
+    (n, mismatches, t1 / n as f64 * 1e9, t2 / n as f64 * 1e9)
+}
+
+/// Allocations between consecutive steps.
+#[derive(Default)]
+struct AllocProbe {
+    last: Option<u64>,
+    event_pending: bool,
+    steps: u64,
+    steps_allocating: u64,
+    allocs_in_steps: u64,
+    event_steps: u64,
+    allocs_in_event_steps: u64,
+    allocating_steps: Vec<(u64, u64)>,
+    k: u64,
+}
+
+impl Recorder for AllocProbe {
+    fn record_step(&mut self, rec: &StepRecord<'_>) -> std::io::Result<()> {
+        let now = allocs();
+        self.k = rec.step;
+        if let Some(last) = self.last {
+            let d = now - last;
+            if self.event_pending {
+                self.event_steps += 1;
+                self.allocs_in_event_steps += d;
+            } else {
+                self.steps += 1;
+                self.allocs_in_steps += d;
+                if d > 0 {
+                    self.steps_allocating += 1;
+                    if self.allocating_steps.len() < 16 {
+                        self.allocating_steps.push((self.k, d));
+                    }
+                }
+            }
+        }
+        self.event_pending = false;
+        self.last = Some(allocs());
+        Ok(())
+    }
+    fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
+        self.event_pending = true;
+        Ok(())
+    }
+    fn finish(&mut self, _complete: bool) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+fn main() {
+    let reps: usize = if smoke_mode() {
+        1
+    } else {
+        std::env::var("ARNS_BENCH_REPS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(7)
+    };
+    let prep = prepared();
+    let steps = prep.scenario.steps();
+    let sim_s = prep.scenario.duration_s;
+    println!("finger-press: {steps} steps ({sim_s} s simulated), {reps} interleaved pairs");
+
+    // Allocation check of the per-step path (b).
+    let mut probe = AllocProbe::default();
+    run(&prep, &mut [&mut probe], &RunOptions::default()).expect("run");
+    println!(
+        "allocations, full loop: {} in {} ordinary steps ({} steps allocating); {} in {} steps after events",
+        probe.allocs_in_steps,
+        probe.steps,
+        probe.steps_allocating,
+        probe.allocs_in_event_steps,
+        probe.event_steps
+    );
+    println!(
+        "  allocating ordinary steps (step, allocations): {:?}",
+        probe.allocating_steps
+    );
+
+    let (n, bad, ns1, ns2) = gravity_check(&prep);
+    println!(
+        "gravity: Data::gravity_torque {ns1:.0} ns/step, from step1 kinematics (prototype) {ns2:.0} ns/step, ratio {:.2}; bit-different in {bad} of {n} steps",
+        ns1 / ns2
+    );
+
+    // Warm-up (page faults, caches).
+    let _ = bare(&prep);
+    let _ = full(&prep);
+    let (mut ta, mut tb, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut aa, mut ab) = (0, 0);
+    for i in 0..reps {
+        // Alternate which side goes first.
+        let ((a, x), (b, y)) = if i % 2 == 0 {
+            let a = bare(&prep);
+            (a, full(&prep))
+        } else {
+            let b = full(&prep);
+            (bare(&prep), b)
+        };
+        aa = x;
+        ab = y;
+        ta.push(a);
+        tb.push(b);
+        ratio.push(b / a);
+    }
+    let (ma, mb, mr) = (median(&mut ta), median(&mut tb), median(&mut ratio));
+    let us = |s: f64| s / steps as f64 * 1e6;
+    println!(
+        "(a) bare step1+PD+step2: median {:.3} s = {:.2} µs/step, RTF {:.1}  (allocs {})",
+        ma,
+        us(ma),
+        sim_s / ma,
+        aa
+    );
+    println!(
+        "(b) harness::run::run  : median {:.3} s = {:.2} µs/step, RTF {:.1}  (allocs {})",
+        mb,
+        us(mb),
+        sim_s / mb,
+        ab
+    );
+    println!(
+        "(b)/(a): median of per-pair ratios {:.3} (min {:.3}, max {:.3}); overhead {:.2} µs/step",
+        mr,
+        ratio[0],
+        ratio[ratio.len() - 1],
+        us(mb - ma)
+    );
+}
