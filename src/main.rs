@@ -158,6 +158,12 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
 
 /// Fail early if `path` cannot be created (missing or read-only directory).
 pub(crate) fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
+    if path.is_dir() {
+        return Err(bad_input(anyhow::anyhow!(
+            "{what} {}: is a directory, expected a file path",
+            path.display()
+        )));
+    }
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -195,14 +201,37 @@ fn run_command(
     } else {
         Some(rrd.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name))))
     };
-    for (p, what) in [
+    let outputs = [
         (&rrd_path, "--rrd"),
         (&csv, "--csv"),
         (&summary_path, "--summary"),
-    ] {
+    ];
+    for (i, (p, what)) in outputs.iter().enumerate() {
         if let Some(p) = p {
             check_writable(p, what)?;
+            // One file per output: a shared path would be overwritten by the later one.
+            if let Some((_, other)) = outputs[..i].iter().find(|(q, _)| q.as_ref() == Some(p)) {
+                return Err(bad_input(anyhow::anyhow!(
+                    "{what} {}: same path as {other}, expected a separate file per output",
+                    p.display()
+                )));
+            }
         }
+    }
+
+    // The first SIGINT/SIGTERM asks the loop to stop at the next step (traces are closed
+    // and kept; registered before any trace file exists, so none is left as `.partial`);
+    // a second one while the first is being handled ends the process at once.
+    let signal = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
+    for (sig, value) in [
+        (signal_hook::consts::SIGINT, 2usize),
+        (signal_hook::consts::SIGTERM, 15usize),
+    ] {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
+            .map_err(runtime)?;
+        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
+        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
     }
 
     let mut recorders: Vec<Box<dyn Recorder>> = Vec::new();
@@ -228,20 +257,6 @@ fn run_command(
             .with_context(|| format!("--rrd {}", p.display()))
             .map_err(bad_input)?;
         recorders.push(Box::new(rec));
-    }
-
-    // The first SIGINT/SIGTERM asks the loop to stop at the next step (traces are closed
-    // and kept); a second one while the first is being handled ends the process at once.
-    let signal = Arc::new(AtomicUsize::new(0));
-    let seen = Arc::new(AtomicBool::new(false));
-    for (sig, value) in [
-        (signal_hook::consts::SIGINT, 2usize),
-        (signal_hook::consts::SIGTERM, 15usize),
-    ] {
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
-            .map_err(runtime)?;
-        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
-        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
     }
 
     let mut sinks: Vec<&mut dyn Recorder> = recorders
@@ -272,6 +287,18 @@ fn run_command(
         csv_rec.as_ref().map(|c| c.final_path()),
         summary_path.as_deref(),
     );
+    // Runtime failures also go to stderr (stdout has the full report and the trace paths).
+    match &summary.status {
+        Status::Diverged { t, reason } => eprintln!(
+            "error: {}: DIVERGED at t = {t:.4} s: {reason}",
+            prep.origin_name
+        ),
+        Status::Failed { t, message } => eprintln!(
+            "error: {}: FAILED at t = {t:.4} s: {message}",
+            prep.origin_name
+        ),
+        Status::Completed | Status::Interrupted { .. } => {}
+    }
     Ok(match summary.status {
         Status::Completed => 0,
         Status::Interrupted { signal, .. } => 128 + signal as u8,
