@@ -225,6 +225,49 @@ pub fn run(
     io_result.map(|()| summary)
 }
 
+/// MuJoCo warnings that end a run as diverged, with what they mean.
+const DIVERGENCE_WARNINGS: [(Warning, &str); 4] = [
+    (Warning::BadQacc, "mjWARN_BADQACC (unstable or NaN acceleration; MuJoCo reset the state)"),
+    (Warning::BadQvel, "mjWARN_BADQVEL (NaN or huge velocity; MuJoCo reset the state)"),
+    (Warning::BadQpos, "mjWARN_BADQPOS (NaN or huge position; MuJoCo reset the state)"),
+    (Warning::BadCtrl, "mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)"),
+];
+
+/// Everything a run needs, built before the first step (a failure here is a runtime failure
+/// at t = 0; name errors were already reported as bad input by [`Prepared::new`]).
+fn start(prep: &Prepared) -> Result<(Data, Controller, TissueSensor, Script), Status> {
+    let sc = &prep.scenario;
+    let failed = |message: String| Status::Failed { t: 0.0, message };
+    let mut data = Data::new(prep.model.clone()).map_err(|e| error_status(0.0, e))?;
+    if let Some(k) = prep.keyframe {
+        data.reset_to_keyframe(k).map_err(|e| error_status(0.0, e))?;
+    }
+    // The controller in the loop; the baseline reads the force measured in the previous step.
+    let controller = match sc.controller {
+        ControllerKind::Arns => {
+            let nervous = Nervous::new(&sc.arns, prep.n_joints(), &prep.q_task, sc.timestep_s)
+                .map_err(|e| failed(format!("aRNS configuration: {e}")))?;
+            Controller::Arns(Box::new(nervous))
+        }
+        ControllerKind::Baseline(cfg) => Controller::Baseline(Box::new(Baseline::new(
+            &cfg,
+            &sc.arns,
+            &prep.q_task,
+            sc.timestep_s,
+        ))),
+    };
+    let sensor = TissueSensor::new(
+        &prep.model,
+        &sc.robot.tissue_geoms,
+        prep.dof_adr.clone(),
+        sc.robot.default_object_radius_m,
+        &prep.origin_name,
+    )
+    .map_err(|e| failed(e.to_string()))?;
+    let script = Script::new(sc, &prep.model, &prep.origin_name).map_err(|e| failed(e.to_string()))?;
+    Ok((data, controller, sensor, script))
+}
+
 fn run_inner(
     prep: &Prepared,
     recorders: &mut [&mut dyn Recorder],
@@ -249,65 +292,10 @@ fn run_inner(
         final_pain_class: 1,
         final_thermal_class: 1,
     };
-    let fail = |summary: &mut Summary, status: Status| {
-        summary.status = status;
-    };
-
-    let mut data = match Data::new(prep.model.clone()) {
-        Ok(d) => d,
-        Err(e) => {
-            fail(&mut summary, error_status(0.0, e));
-            return summary;
-        }
-    };
-    if let Some(k) = prep.keyframe {
-        if let Err(e) = data.reset_to_keyframe(k) {
-            fail(&mut summary, error_status(0.0, e));
-            return summary;
-        }
-    }
-    let nervous = match Nervous::new(&sc.arns, n, &prep.q_task, dt) {
-        Ok(nv) => nv,
-        Err(e) => {
-            fail(
-                &mut summary,
-                Status::Failed {
-                    t: 0.0,
-                    message: format!("aRNS configuration: {e}"),
-                },
-            );
-            return summary;
-        }
-    };
-    let mut sensor = match TissueSensor::new(
-        &prep.model,
-        &sc.robot.tissue_geoms,
-        prep.dof_adr.clone(),
-        sc.robot.default_object_radius_m,
-        &prep.origin_name,
-    ) {
-        Ok(s) => s,
-        Err(e) => {
-            fail(
-                &mut summary,
-                Status::Failed {
-                    t: 0.0,
-                    message: e.to_string(),
-                },
-            );
-            return summary;
-        }
-    };
-    let mut script = match Script::new(sc, &prep.model, &prep.origin_name) {
-        Ok(s) => s,
-        Err(e) => {
-            fail(
-                &mut summary,
-                Status::Failed {
-                    t: 0.0,
-                    message: e.to_string(),
-                },
-            );
+    let (mut data, mut controller, mut sensor, mut script) = match start(prep) {
+        Ok(parts) => parts,
+        Err(status) => {
+            summary.status = status;
             return summary;
         }
     };
@@ -321,16 +309,8 @@ fn run_inner(
     let mut prev_pain = 1u8;
     let mut prev_thermal = 1u8;
     let mut prev_contact = false;
-    let mut badqacc = data.warning_count(Warning::BadQacc);
-    // The controller in the loop; the baseline reads the force measured in the previous step.
-    let mut controller = match sc.controller {
-        ControllerKind::Arns => Controller::Arns(Box::new(nervous)),
-        ControllerKind::Baseline(cfg) => {
-            Controller::Baseline(Box::new(Baseline::new(&cfg, &sc.arns, &prep.q_task, dt)))
-        }
-    };
+    let mut divergence_counts = DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w));
     let mut measured_force_n = 0.0_f64;
-    let mut badctrl = data.warning_count(Warning::BadCtrl);
 
     let emit = |recorders: &mut [&mut dyn Recorder], io: &mut std::io::Result<()>, ev: Event| {
         for r in recorders.iter_mut() {
@@ -521,22 +501,24 @@ fn run_inner(
         if io_result.is_err() {
             break;
         }
-        // Divergence: MuJoCo's BADQACC (it reset the state) or any non-finite state/torque.
-        // BADCTRL: MuJoCo found a torque beyond 1e10 and zeroed every ctrl, so the
-        // commanded law was not applied; the run would go on as if it had been.
-        let now_bad = data.warning_count(Warning::BadQacc);
-        let now_badctrl = data.warning_count(Warning::BadCtrl);
+        // Divergence: a MuJoCo warning that means the simulated state or the commanded law
+        // is no longer the one integrated (BADQACC/BADQVEL/BADQPOS: MuJoCo reset the state
+        // after an unstable or non-finite value; BADCTRL: a torque beyond 1e10, so MuJoCo
+        // zeroed every ctrl), or any non-finite state/torque.
+        let raised = DIVERGENCE_WARNINGS
+            .iter()
+            .zip(&mut divergence_counts)
+            .find_map(|((w, what), count)| {
+                let now = data.warning_count(*w);
+                let was = std::mem::replace(count, now);
+                (now > was).then_some(*what)
+            });
         let state_finite = data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite());
-        if now_bad > badqacc || now_badctrl > badctrl || !state_finite || !tau_finite {
-            let reason = if now_bad > badqacc {
-                "MuJoCo reported mjWARN_BADQACC (unstable or NaN acceleration)".to_owned()
-            } else if now_badctrl > badctrl {
-                "MuJoCo reported mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)"
-                    .to_owned()
-            } else if !tau_finite {
-                "non-finite joint torque".to_owned()
-            } else {
-                "non-finite joint position or velocity".to_owned()
+        if raised.is_some() || !state_finite || !tau_finite {
+            let reason = match raised {
+                Some(what) => format!("MuJoCo reported {what}"),
+                None if !tau_finite => "non-finite joint torque".to_owned(),
+                None => "non-finite joint position or velocity".to_owned(),
             };
             emit(
                 recorders,
@@ -550,8 +532,6 @@ fn run_inner(
             summary.status = Status::Diverged { t, reason };
             break;
         }
-        badqacc = now_bad;
-        badctrl = now_badctrl;
     }
     summary.mujoco_warnings = data
         .warnings()
