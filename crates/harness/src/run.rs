@@ -309,6 +309,7 @@ fn run_inner(
     let mut prev_pain = 1u8;
     let mut prev_thermal = 1u8;
     let mut prev_contact = false;
+    let mut prev_fault = false;
     let mut divergence_counts = DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w));
     let mut measured_force_n = 0.0_f64;
 
@@ -493,9 +494,23 @@ fn run_inner(
                 *prev = now;
             }
         }
-        if let Some(fault) = &out.fault {
-            let _ = fault; // recorded through the safe-state torque; counted below
+        // An input fault puts the aRNS in its safe state (latched class IV, passive torque);
+        // log the first step of each faulty stretch.
+        let fault_now = out.fault.is_some();
+        if fault_now && !prev_fault {
+            if let Some(fault) = &out.fault {
+                emit(
+                    recorders,
+                    io_result,
+                    Event {
+                        step: k,
+                        t_s: t,
+                        kind: EventKind::Warning(format!("aRNS input fault, safe state: {fault}")),
+                    },
+                );
+            }
         }
+        prev_fault = fault_now;
         summary.final_pain_class = pain;
         summary.final_thermal_class = thermal_class;
         if io_result.is_err() {

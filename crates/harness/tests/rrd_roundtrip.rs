@@ -43,7 +43,8 @@ fn allocs_on_this_thread() -> u64 {
 }
 
 const DT_S: f64 = 0.001;
-const STEPS: u64 = 2500;
+/// More than two batches ([`rr::BATCH_STEPS`]), so the readback joins several chunks per entity.
+const STEPS: u64 = 9000;
 const POSE_RATE_HZ: f64 = 60.0;
 const JOINTS: [&str; 3] = ["j1", "j2", "j3"];
 const BODIES: [&str; 3] = ["upper_arm", "forearm", "fingertip"];
@@ -265,23 +266,18 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         "signals/safety/saturated".into(),
         "signals/thermal/t_ac".into(),
     ];
-    for s in ["p_sigma", "r_delta", "r_eff", "r_v", "xi"] {
-        expected.push(format!("signals/spikes/{s}"));
-    }
+    expected.push(rr::ENTITY_SPIKES.into());
     for s in ["depth_m", "force_n", "stress_pa"] {
         expected.push(format!("signals/contact/{s}"));
     }
-    for j in JOINTS {
-        for g in [
-            "joints/q",
-            "joints/q_d",
-            "stiffness/k_d",
-            "torque/tau_ff",
-            "torque/tau",
-        ] {
-            expected.push(format!("signals/{g}/{j}"));
-        }
-    }
+    let joint_groups = [
+        rr::ENTITY_JOINT_Q,
+        rr::ENTITY_JOINT_Q_D,
+        rr::ENTITY_STIFFNESS_K_D,
+        rr::ENTITY_TORQUE_TAU_FF,
+        rr::ENTITY_TORQUE_TAU,
+    ];
+    expected.extend(joint_groups.iter().map(|g| g.to_string()));
     for b in scene().bodies {
         expected.push(format!("world/bodies/{}", b.name));
         for g in b.geoms {
@@ -306,10 +302,25 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         .map(|k| (k as i64, f64::from(thermal_class(k))))
         .collect();
     assert_eq!(thermal, want);
-    // A per-joint series has every step too.
-    let q1 = rrd.scalars("signals/joints/q/j2");
+    // A per-joint series (instance j of its group) has every step too.
+    let q1 = rrd.scalar_instance(rr::ENTITY_JOINT_Q, 1);
     assert_eq!(q1.len(), STEPS as usize);
     assert!((q1[1234].1 - (1.234f64 + 1.0).sin()).abs() < 1e-12);
+    // Every row of a per-joint group holds one instance per joint, of every step.
+    let scalars_comp = rerun::Scalars::descriptor_scalars().component;
+    for g in joint_groups {
+        let counts = rrd.instance_counts(g, scalars_comp);
+        assert_eq!(counts.len(), STEPS as usize, "{g}");
+        assert!(counts.iter().all(|(_, n)| *n == JOINTS.len()), "{g}");
+    }
+    // The spike group: its five instances in GROUP_SPIKES order.
+    let spikes = rrd.scalar_rows(rr::ENTITY_SPIKES);
+    assert_eq!(spikes.len(), STEPS as usize);
+    assert_eq!(
+        rr::GROUP_SPIKES,
+        ["p_sigma", "r_delta", "r_eff", "r_v", "xi"]
+    );
+    assert!(spikes.iter().all(|(_, v)| *v == [0.1, 0.2, 0.3, 0.4, 0.5]));
 
     // Event log lines: exactly the transitions and notes written, in order, with levels.
     assert_eq!(
@@ -338,7 +349,7 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         lanes(&[(0, "I"), (1800, "II")])
     );
 
-    // Poses at 60 Hz of simulated time, not every step: 2.5 s × 60 = 150 (t = 0 included).
+    // Poses at 60 Hz of simulated time, not every step: 9 s × 60 = 540 (t = 0 included).
     let duration_s = STEPS as f64 * DT_S;
     for b in BODIES {
         let poses = rrd.translations(&format!("world/bodies/{b}"));
@@ -433,7 +444,7 @@ fn two_identical_runs_record_the_same_content() {
     assert_eq!(ra.recording_id, rb.recording_id);
     assert_eq!(ra.entity_paths(), rb.entity_paths());
     for e in ra.entity_paths() {
-        assert_eq!(ra.scalars(&e), rb.scalars(&e), "{e}");
+        assert_eq!(ra.scalar_rows(&e), rb.scalar_rows(&e), "{e}");
         assert_eq!(ra.translations(&e), rb.translations(&e), "{e}");
     }
     assert_eq!(ra.texts(rr::ENTITY_EVENTS), rb.texts(rr::ENTITY_EVENTS));
@@ -441,8 +452,11 @@ fn two_identical_runs_record_the_same_content() {
 
 #[test]
 fn record_step_does_not_allocate_between_batched_sends() {
-    // Steps 1..=998 lie inside the first batch (the send happens on the 1000th step) and
-    // include a class change (500), 60 Hz poses, a contact start (600).
+    // Steps 1..BATCH_STEPS-1 lie inside the first batch (the send happens on step
+    // BATCH_STEPS) and include class changes (500, 1000, 1500, thermal 1800), 60 Hz poses,
+    // contact starts (600, 1800) and ends (1200, 2100).
+    const { assert!(rr::BATCH_STEPS > 2200) };
+    let batch = rr::BATCH_STEPS as u64;
     let before = allocs_on_this_thread();
     std::hint::black_box(vec![1u8; 16]);
     assert!(
@@ -450,7 +464,7 @@ fn record_step_does_not_allocate_between_batched_sends() {
         "the allocation counter counts"
     );
     let path = out_path("alloc.rrd");
-    let (mut rec, allocs) = write_run_counting(&path, 1100, 1..999);
+    let (mut rec, allocs) = write_run_counting(&path, batch + 100, 1..batch - 1);
     assert_eq!(
         allocs, 0,
         "record_step allocated {allocs} times between sends"

@@ -13,29 +13,35 @@
 //! | `world/bodies/<body>` | `Transform3D` (world pose from `xpos`, `xquat`) | `pose_rate_hz` |
 //! | `world/contact/point` | `Points3D` contact point | `pose_rate_hz` while in contact, emptied when it ends |
 //! | `world/contact/force` | `Arrows3D`, [`FORCE_ARROW_M_PER_N`] m per N | as the point |
-//! | `signals/spikes/{p_sigma,r_delta,r_eff,r_v,xi}` | `Scalars` | every control step |
+//! | `signals/spikes` | `Scalars`, 5 instances (p_sigma, r_delta, r_eff, r_v, xi) | every control step |
 //! | `signals/contact/{depth_m,force_n,stress_pa}`, `signals/thermal/t_ac` | `Scalars` | every step |
-//! | `signals/joints/{q,q_d}/<joint>`, `signals/stiffness/k_d/<joint>` | `Scalars` | every step |
-//! | `signals/torque/{tau_ff,tau}/<joint>`, `signals/safety/saturated` | `Scalars` | every step |
+//! | `signals/joints/{q,q_d}`, `signals/stiffness/k_d` | `Scalars`, one instance per joint | every step |
+//! | `signals/torque/{tau_ff,tau}` | `Scalars`, one instance per joint | every step |
+//! | `signals/safety/saturated` | `Scalars` | every step |
 //! | `signals/pain/class`, `signals/pain/thermal_class` | `Scalars` (1..=4, 1..=2) | every step |
 //! | `pain/mechanical`, `pain/thermal` | `StateChange` ("I".."IV") + static `StateConfiguration` | on change |
 //! | `events` | `TextLog` (transitions "mechanical pain II → III", notes, warnings) | per event |
 //! | `__properties/arns` | scenario name and resolved JSON, versions, time step, joints | static |
 //! | `__properties/run` | `complete: bool` (false until [`Recorder::finish`]`(true)`) | static |
 //!
-//! Every scalar series has a static `SeriesLines` (name, colour). Per-step data is buffered in
-//! preallocated vectors and sent with `send_columns` every [`BATCH_STEPS`] steps (and in
-//! `finish`), so memory is flat in run length and the per-step path does not allocate.
+//! A group of related series (the 5 spike variables, the n joints of one quantity) is one
+//! entity whose rows hold one instance per series, in [`GROUP_SPIKES`] / joint order; its
+//! static `SeriesLines` names and colours each instance, so the viewer draws one line per
+//! instance in one plot. (One entity per group instead of one per series: far fewer chunks,
+//! row ids and time columns — the recorder's cost is mostly per row, not per value.)
+//! Per-step data is buffered in preallocated vectors and sent with `send_columns` every
+//! [`BATCH_STEPS`] steps (and in `finish`), so memory is flat in run length and the per-step
+//! path does not allocate.
 //!
 //! [`readback`] decodes a file again (tests, and comparing a run's `.rrd` with its CSV).
 
 use std::path::Path;
 
 use ::rerun::{
-    components::InterpolationMode, AnyValues, Arrows3D, Color, EntityPath, EntityPathPart,
-    Points3D, RecordingStream, RecordingStreamBuilder, RecordingStreamError, Scalars,
-    SerializationError, SeriesLines, StateChange, StateConfiguration, TextLog, TimeColumn,
-    Transform3D, ViewCoordinates,
+    components::InterpolationMode, AnyValues, Arrows3D, Color, EntityPath, Points3D,
+    RecordingStream, RecordingStreamBuilder, RecordingStreamError, Scalars, SerializationError,
+    SeriesLines, StateChange, StateConfiguration, TextLog, TimeColumn, Transform3D,
+    ViewCoordinates,
 };
 
 use super::{Channel, Event, EventKind, Recorder, StepRecord};
@@ -49,8 +55,9 @@ pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
 
 /// Application id of every aRNS-sim recording (the blueprint is stored under it too).
 pub const APPLICATION_ID: &str = "arns-sim";
-/// Steps buffered before one `send_columns` per series.
-pub const BATCH_STEPS: usize = 1000;
+/// Steps buffered before one `send_columns` per entity (4 s at 1 kHz: ~270 chunks for a 24 s
+/// run; larger batches mean fewer chunks to build, encode and compress, at ~1.5 MB of buffers).
+pub const BATCH_STEPS: usize = 4000;
 /// Contact-force arrow length per newton of force, metres (1 cm per N).
 pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
 
@@ -63,6 +70,16 @@ pub const ENTITY_THERMAL_LANE: &str = "pain/thermal";
 pub const ENTITY_EVENTS: &str = "events";
 pub const ENTITY_CONTACT_POINT: &str = "world/contact/point";
 pub const ENTITY_CONTACT_FORCE: &str = "world/contact/force";
+/// Spiking-state group entity; its instances are [`GROUP_SPIKES`], in that order.
+pub const ENTITY_SPIKES: &str = "signals/spikes";
+/// Instance names of [`ENTITY_SPIKES`].
+pub const GROUP_SPIKES: [&str; 5] = ["p_sigma", "r_delta", "r_eff", "r_v", "xi"];
+/// Per-joint group entities (one instance per joint, in `RecordingMeta::joint_names` order).
+pub const ENTITY_JOINT_Q: &str = "signals/joints/q";
+pub const ENTITY_JOINT_Q_D: &str = "signals/joints/q_d";
+pub const ENTITY_STIFFNESS_K_D: &str = "signals/stiffness/k_d";
+pub const ENTITY_TORQUE_TAU_FF: &str = "signals/torque/tau_ff";
+pub const ENTITY_TORQUE_TAU: &str = "signals/torque/tau";
 /// Property entity (under `__properties`) with the scenario and versions.
 pub const PROPERTY_META: &str = "arns";
 /// Property entity (under `__properties`) with `complete`.
@@ -205,18 +222,16 @@ impl Field {
     }
 }
 
-/// One scalar series: where it goes, how it looks, and its buffered values.
+/// One scalar entity: where it goes, its instances (legend name, colour, field) and its
+/// buffered values (row-major: `fields.len()` values per buffered step).
 #[derive(Debug)]
-struct Series {
+struct Group {
     path: EntityPath,
-    /// Legend name.
-    name: String,
-    field: Field,
+    names: Vec<String>,
+    colors: Vec<Color>,
+    fields: Vec<Field>,
+    step_after: bool,
     values: Vec<f64>,
-}
-
-fn path_of(parts: &[&str]) -> EntityPath {
-    EntityPath::new(parts.iter().map(|p| EntityPathPart::from(*p)).collect())
 }
 
 /// Buffered pose samples (all bodies share one time column).
@@ -285,10 +300,12 @@ pub struct RerunRecorder {
     in_contact: bool,
     steps: Vec<i64>,
     times: Vec<f64>,
-    series: Vec<Series>,
+    groups: Vec<Group>,
     poses: PoseBuffer,
     contact: ContactBuffer,
     lanes: [LaneBuffer; 2],
+    /// Events logged (into the batcher) since the last batch send.
+    events_pending: bool,
 }
 
 impl RerunRecorder {
@@ -313,6 +330,11 @@ impl RerunRecorder {
         let stream = RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_id(recording_id_for(meta))
             .enabled(true)
+            // Rows sent with `log` (static data, properties, events) are cut into chunks only
+            // where this recorder flushes (end of `create`, each batch send with pending
+            // events, `finish`), not on the batcher's 200 ms timer: identical runs give
+            // identical chunks, so `rerun rrd compare` accepts them.
+            .batcher_config(::rerun::log::ChunkBatcherConfig::NEVER)
             .with_blueprint(layout::blueprint())
             .save(path)?;
         stream.set_log_time_enabled(false);
@@ -322,18 +344,15 @@ impl RerunRecorder {
         stream.log_static("world", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         scene.log_static(&stream)?;
 
-        let series = make_series(&meta.joint_names);
-        for (i, s) in series.iter().enumerate() {
+        let groups = make_groups(&meta.joint_names);
+        for g in &groups {
             let mut style = SeriesLines::new()
-                .with_names([s.name.as_str()])
-                .with_colors([series_color(s, i)]);
-            if matches!(
-                s.field,
-                Field::PainClass | Field::ThermalClass | Field::Saturated
-            ) {
+                .with_names(g.names.iter().map(String::as_str))
+                .with_colors(g.colors.iter().copied());
+            if g.step_after {
                 style = style.with_interpolation_mode(InterpolationMode::StepAfter);
             }
-            stream.log_static(s.path.clone(), &style)?;
+            stream.log_static(g.path.clone(), &style)?;
         }
         log_lane_configs(&stream)?;
         stream.log_static(
@@ -349,6 +368,11 @@ impl RerunRecorder {
                 .with_colors([Color::from_rgb(230, 30, 30)]),
         )?;
 
+        // The static part is complete: one deterministic chunk boundary.
+        stream.flush_async().map_err(|e| RecordError::Sink {
+            message: e.to_string(),
+        })?;
+
         // Capacities: everything that can accumulate between two flushes.
         let poses_per_batch = ((BATCH_STEPS as f64 * meta.timestep_s * pose_rate_hz).ceil()
             as usize)
@@ -356,11 +380,11 @@ impl RerunRecorder {
             + 1;
         let contact_cap = poses_per_batch + 16;
         let nb = scene.bodies.len();
-        let series = series
+        let groups = groups
             .into_iter()
-            .map(|s| Series {
-                values: Vec::with_capacity(BATCH_STEPS),
-                ..s
+            .map(|g| Group {
+                values: Vec::with_capacity(BATCH_STEPS * g.fields.len()),
+                ..g
             })
             .collect();
         Ok(Self {
@@ -377,7 +401,7 @@ impl RerunRecorder {
             in_contact: false,
             steps: Vec::with_capacity(BATCH_STEPS),
             times: Vec::with_capacity(BATCH_STEPS),
-            series,
+            groups,
             poses: PoseBuffer {
                 steps: Vec::with_capacity(poses_per_batch),
                 times: Vec::with_capacity(poses_per_batch),
@@ -399,6 +423,7 @@ impl RerunRecorder {
                 LaneBuffer::new(ENTITY_PAIN_LANE),
                 LaneBuffer::new(ENTITY_THERMAL_LANE),
             ],
+            events_pending: false,
         })
     }
 
@@ -422,8 +447,10 @@ impl RerunRecorder {
 
         self.steps.push(step);
         self.times.push(t);
-        for s in &mut self.series {
-            s.values.push(s.field.get(rec));
+        for g in &mut self.groups {
+            for f in &g.fields {
+                g.values.push(f.get(rec));
+            }
         }
         self.lanes[0].push(step, t, rec.pain_class);
         self.lanes[1].push(step, t, rec.thermal_class);
@@ -505,13 +532,15 @@ impl RerunRecorder {
 
         if !self.steps.is_empty() {
             let cols = index(&self.steps, &self.times);
-            for s in &mut self.series {
+            let rows = self.steps.len();
+            for g in &mut self.groups {
+                let n = g.fields.len();
                 stream.send_columns(
-                    s.path.clone(),
+                    g.path.clone(),
                     cols.clone(),
-                    Scalars::new(s.values.iter().copied()).columns_of_unit_batches()?,
+                    Scalars::new(g.values.iter().copied()).columns(std::iter::repeat_n(n, rows))?,
                 )?;
-                s.values.clear();
+                g.values.clear();
             }
             self.steps.clear();
             self.times.clear();
@@ -577,6 +606,14 @@ impl RerunRecorder {
             lane.times.clear();
             lane.states.clear();
         }
+
+        if self.events_pending {
+            // Cut the events logged so far into a chunk (the batcher never flushes by itself).
+            self.events_pending = false;
+            stream.flush_async().map_err(|e| RecordError::Sink {
+                message: e.to_string(),
+            })?;
+        }
         Ok(())
     }
 
@@ -586,6 +623,7 @@ impl RerunRecorder {
         stream.set_time_sequence(TIMELINE_STEP, i64::try_from(ev.step).unwrap_or(i64::MAX));
         stream.set_duration_secs(TIMELINE_SIM_TIME, ev.t_s);
         stream.log(ENTITY_EVENTS, &TextLog::new(text).with_level(level))?;
+        self.events_pending = true;
         Ok(())
     }
 
@@ -635,67 +673,89 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
     }
 }
 
-fn make_series(joints: &[String]) -> Vec<Series> {
-    let mut v = Vec::new();
-    let mut add = |parts: &[&str], field| {
-        let name = match field {
-            Field::Q(_) | Field::QD(_) | Field::KD(_) | Field::TauFf(_) | Field::Tau(_) => {
-                format!("{} {}", parts[2], parts[3])
-            }
-            _ => parts[parts.len() - 1].to_owned(),
-        };
-        v.push(Series {
-            path: path_of(parts),
-            name,
-            field,
-            values: Vec::new(),
-        });
-    };
-    add(&["signals", "spikes", "p_sigma"], Field::PSigma);
-    add(&["signals", "spikes", "r_delta"], Field::RDelta);
-    add(&["signals", "spikes", "r_eff"], Field::REff);
-    add(&["signals", "spikes", "r_v"], Field::RV);
-    add(&["signals", "spikes", "xi"], Field::Xi);
-    add(&["signals", "contact", "depth_m"], Field::Depth);
-    add(&["signals", "contact", "force_n"], Field::Force);
-    add(&["signals", "contact", "stress_pa"], Field::Stress);
-    add(&["signals", "thermal", "t_ac"], Field::TAc);
-    for (j, name) in joints.iter().enumerate() {
-        add(&["signals", "joints", "q", name], Field::Q(j));
-    }
-    for (j, name) in joints.iter().enumerate() {
-        add(&["signals", "joints", "q_d", name], Field::QD(j));
-    }
-    for (j, name) in joints.iter().enumerate() {
-        add(&["signals", "stiffness", "k_d", name], Field::KD(j));
-    }
-    for (j, name) in joints.iter().enumerate() {
-        add(&["signals", "torque", "tau_ff", name], Field::TauFf(j));
-    }
-    for (j, name) in joints.iter().enumerate() {
-        add(&["signals", "torque", "tau", name], Field::Tau(j));
-    }
-    add(&["signals", "safety", "saturated"], Field::Saturated);
-    add(&["signals", "pain", "class"], Field::PainClass);
-    add(&["signals", "pain", "thermal_class"], Field::ThermalClass);
-    v
-}
-
-/// Series colour: one colour per joint across the plots; the commanded/desired member of a
-/// pair (q_d, τ) is a lighter shade of its joint's colour.
-fn series_color(s: &Series, i: usize) -> Color {
+fn make_groups(joints: &[String]) -> Vec<Group> {
     let lighter = |c: Color| {
         let [r, g, b, a] = c.to_array();
         let up = |x: u8| ((u16::from(x) + 255) / 2) as u8;
         Color::from_unmultiplied_rgba(up(r), up(g), up(b), a)
     };
-    match s.field {
-        Field::Q(j) | Field::KD(j) | Field::TauFf(j) => palette(j),
-        Field::QD(j) | Field::Tau(j) => lighter(palette(j)),
-        Field::PainClass => Color::from_rgb(214, 39, 40),
-        Field::ThermalClass => Color::from_rgb(255, 127, 14),
-        _ => palette(i),
-    }
+    let single = |path: &str, field, color, step_after| Group {
+        path: EntityPath::from(path),
+        names: vec![path.rsplit('/').next().unwrap_or(path).to_owned()],
+        colors: vec![color],
+        fields: vec![field],
+        step_after,
+        values: Vec::new(),
+    };
+    // One colour per joint across the plots; the commanded/desired member of a pair (q_d, τ)
+    // is a lighter shade of its joint's colour.
+    let per_joint = |path: &str, label: &str, field: fn(usize) -> Field, light: bool| Group {
+        path: EntityPath::from(path),
+        names: joints.iter().map(|j| format!("{label} {j}")).collect(),
+        colors: (0..joints.len())
+            .map(|j| {
+                if light {
+                    lighter(palette(j))
+                } else {
+                    palette(j)
+                }
+            })
+            .collect(),
+        fields: (0..joints.len()).map(field).collect(),
+        step_after: false,
+        values: Vec::new(),
+    };
+    let mut v = vec![
+        Group {
+            path: EntityPath::from(ENTITY_SPIKES),
+            names: GROUP_SPIKES.iter().map(|s| (*s).to_owned()).collect(),
+            colors: (0..GROUP_SPIKES.len()).map(palette).collect(),
+            fields: vec![
+                Field::PSigma,
+                Field::RDelta,
+                Field::REff,
+                Field::RV,
+                Field::Xi,
+            ],
+            step_after: false,
+            values: Vec::new(),
+        },
+        single("signals/contact/depth_m", Field::Depth, palette(5), false),
+        single("signals/contact/force_n", Field::Force, palette(6), false),
+        single(
+            "signals/contact/stress_pa",
+            Field::Stress,
+            palette(7),
+            false,
+        ),
+        single("signals/thermal/t_ac", Field::TAc, palette(8), false),
+        per_joint(ENTITY_JOINT_Q, "q", Field::Q, false),
+        per_joint(ENTITY_JOINT_Q_D, "q_d", Field::QD, true),
+        per_joint(ENTITY_STIFFNESS_K_D, "k_d", Field::KD, false),
+        per_joint(ENTITY_TORQUE_TAU_FF, "tau_ff", Field::TauFf, false),
+        per_joint(ENTITY_TORQUE_TAU, "tau", Field::Tau, true),
+        single(
+            "signals/safety/saturated",
+            Field::Saturated,
+            palette(9),
+            true,
+        ),
+        single(
+            ENTITY_PAIN_CLASS,
+            Field::PainClass,
+            Color::from_rgb(214, 39, 40),
+            true,
+        ),
+        single(
+            ENTITY_THERMAL_CLASS,
+            Field::ThermalClass,
+            Color::from_rgb(255, 127, 14),
+            true,
+        ),
+    ];
+    // No joints: no per-joint entities (an entity without instances draws nothing).
+    v.retain(|g| !g.fields.is_empty());
+    v
 }
 
 fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {

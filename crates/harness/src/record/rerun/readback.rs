@@ -127,17 +127,32 @@ impl RrdContents {
                     .map(|((t, row), v)| (t.as_i64(), row, v)),
             );
         }
-        out.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        out.sort_by_key(|a| (a.0, a.1));
         out.into_iter().map(|(t, _, v)| (t, v)).collect()
     }
 
-    /// `(step, value)` of a scalar series (first instance of each row).
+    /// `(step, value)` of a single-series scalar entity (first instance of each row).
     pub fn scalars(&self, entity: &str) -> Vec<(i64, f64)> {
+        self.scalar_instance(entity, 0)
+    }
+
+    /// `(step, value)` of instance `instance` of a group entity (`signals/joints/q` instance
+    /// `j` is joint `j`; `signals/spikes` instances are `GROUP_SPIKES`); NaN where a row is
+    /// shorter.
+    pub fn scalar_instance(&self, entity: &str, instance: usize) -> Vec<(i64, f64)> {
         let comp = Scalars::descriptor_scalars().component;
         self.rows(entity, comp, |c| {
             c.iter_slices::<f64>(comp)
-                .map(|s| s.first().copied().unwrap_or(f64::NAN))
+                .map(|s| s.get(instance).copied().unwrap_or(f64::NAN))
                 .collect()
+        })
+    }
+
+    /// `(step, all instances)` of every row of a scalar entity.
+    pub fn scalar_rows(&self, entity: &str) -> Vec<(i64, Vec<f64>)> {
+        let comp = Scalars::descriptor_scalars().component;
+        self.rows(entity, comp, |c| {
+            c.iter_slices::<f64>(comp).map(|s| s.to_vec()).collect()
         })
     }
 

@@ -1,8 +1,8 @@
 //! Static scene geometry: MuJoCo geoms described without MuJoCo, and how they are drawn.
 
 use ::rerun::{
-    Boxes3D, Capsules3D, Color, Cylinders3D, Ellipsoids3D, EntityPath, EntityPathPart, FillMode,
-    Quaternion, RecordingStream, RecordingStreamResult, Transform3D,
+    AsComponents, Boxes3D, Capsules3D, Color, Cylinders3D, Ellipsoids3D, EntityPath,
+    EntityPathPart, FillMode, Quaternion, RecordingStream, RecordingStreamResult, Transform3D,
 };
 
 /// MuJoCo geom type, restricted to what can be drawn from primitives.
@@ -88,52 +88,45 @@ impl SceneGeometry {
                     to_f32(geom.pos_in_body),
                     quaternion_from_wxyz(geom.quat_in_body_wxyz),
                 );
-                rec.log_static(path.clone(), &body_from_geom)?;
-                log_primitive(rec, path, geom)?;
+                // One row holding both, so the geom entity is one static chunk (two rows with
+                // different components would become two chunks in no fixed order).
+                rec.log_static(path, &[Box::new(body_from_geom), primitive(geom)])?;
             }
         }
         Ok(())
     }
 }
 
-fn log_primitive(
-    rec: &RecordingStream,
-    path: EntityPath,
-    geom: &Geom,
-) -> RecordingStreamResult<()> {
+/// The geom's shape and colour as a static archetype.
+fn primitive(geom: &Geom) -> Box<dyn AsComponents> {
     let [r, g, b, a] = geom.rgba.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
     let color = Color::from_unmultiplied_rgba(r, g, b, a);
     let s = to_f32(geom.size);
     match geom.kind {
-        GeomKind::Sphere => rec.log_static(
-            path,
-            &Ellipsoids3D::from_half_sizes([[s[0], s[0], s[0]]])
+        GeomKind::Sphere => Box::new(
+            Ellipsoids3D::from_half_sizes([[s[0], s[0], s[0]]])
                 .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
         ),
-        GeomKind::Ellipsoid => rec.log_static(
-            path,
-            &Ellipsoids3D::from_half_sizes([s])
+        GeomKind::Ellipsoid => Box::new(
+            Ellipsoids3D::from_half_sizes([s])
                 .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
         ),
         // Rerun capsules run from 0 to L along +z; MuJoCo's are centred: shift by −L/2.
-        GeomKind::Capsule => rec.log_static(
-            path,
-            &Capsules3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
+        GeomKind::Capsule => Box::new(
+            Capsules3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
                 .with_translations([[0.0, 0.0, -s[1]]])
                 .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
         ),
-        GeomKind::Cylinder => rec.log_static(
-            path,
-            &Cylinders3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
+        GeomKind::Cylinder => Box::new(
+            Cylinders3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
                 .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
         ),
-        GeomKind::Box => rec.log_static(
-            path,
-            &Boxes3D::from_half_sizes([s])
+        GeomKind::Box => Box::new(
+            Boxes3D::from_half_sizes([s])
                 .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
         ),
@@ -150,9 +143,8 @@ fn log_primitive(
             } else {
                 INFINITE_HALF_EXTENT_M
             };
-            rec.log_static(
-                path,
-                &Boxes3D::from_centers_and_half_sizes(
+            Box::new(
+                Boxes3D::from_centers_and_half_sizes(
                     [[0.0, 0.0, -HALF_THICKNESS_M]],
                     [[hx, hy, HALF_THICKNESS_M]],
                 )
