@@ -32,9 +32,13 @@ trap cleanup EXIT INT TERM
 # --- 1. tools -------------------------------------------------------------
 export DEBIAN_FRONTEND=noninteractive
 need=()
-for p in chromium python3-venv nodejs npm; do
+for p in chromium python3-venv; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
 done
+# Node.js/npm may come from outside Debian (as on these machines): only install Debian's
+# when the commands are missing, since Debian's npm conflicts with a foreign nodejs.
+command -v node >/dev/null 2>&1 || need+=(nodejs)
+command -v npm >/dev/null 2>&1 || need+=(npm)
 if [ ${#need[@]} -gt 0 ]; then
   echo "viewer-screenshot: apt-get install ${need[*]}" >&2
   apt-get update -qq

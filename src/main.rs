@@ -6,8 +6,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicUsize};
-use std::sync::Arc;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -219,20 +217,8 @@ fn run_command(
         }
     }
 
-    // The first SIGINT/SIGTERM asks the loop to stop at the next step (traces are closed
-    // and kept; registered before any trace file exists, so none is left as `.partial`);
-    // a second one while the first is being handled ends the process at once.
-    let signal = Arc::new(AtomicUsize::new(0));
-    let seen = Arc::new(AtomicBool::new(false));
-    for (sig, value) in [
-        (signal_hook::consts::SIGINT, 2usize),
-        (signal_hook::consts::SIGTERM, 15usize),
-    ] {
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
-            .map_err(runtime)?;
-        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
-        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
-    }
+    // Registered before any trace file exists, so none is left as `.partial`.
+    let signal = commands::interrupt_flag()?;
 
     let mut recorders: Vec<Box<dyn Recorder>> = Vec::new();
     let mut csv_rec = match &csv {

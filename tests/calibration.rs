@@ -119,7 +119,8 @@ const TIP_Z_AT_HOME: f64 = 0.72463;
 
 fn tissue_hertz_depth(f: f64) -> f64 {
     let es = e_star(TISSUE_E_PA, TISSUE_NU);
-    let r = FINGERTIP_RADIUS_M * HUMAN_FINGER_RADIUS_M / (FINGERTIP_RADIUS_M + HUMAN_FINGER_RADIUS_M);
+    let r =
+        FINGERTIP_RADIUS_M * HUMAN_FINGER_RADIUS_M / (FINGERTIP_RADIUS_M + HUMAN_FINGER_RADIUS_M);
     (3.0 * f / (4.0 * es * r.sqrt())).powf(2.0 / 3.0)
 }
 
@@ -132,9 +133,12 @@ fn tissue_hertz_depth(f: f64) -> f64 {
 fn fingertip_press_curve(max_force_n: f64) -> Vec<(f64, f64)> {
     let m = load("scene_touch.xml");
     let mut d = Data::new(m.clone()).unwrap();
-    d.reset_to_keyframe(m.name_to_id(ObjType::Key, "home").unwrap()).unwrap();
+    d.reset_to_keyframe(m.name_to_id(ObjType::Key, "home").unwrap())
+        .unwrap();
     let tip = m.name_to_id(ObjType::Geom, "fingertip").unwrap();
-    let k = m.body_mocap(m.name_to_id(ObjType::Body, "finger").unwrap()).unwrap();
+    let k = m
+        .body_mocap(m.name_to_id(ObjType::Body, "finger").unwrap())
+        .unwrap();
     let (nq, nv) = (m.nq(), m.nv());
     let q0: Vec<f64> = d.qpos().to_vec();
     d.forward().unwrap();
@@ -171,9 +175,15 @@ fn fingertip_press_curve(max_force_n: f64) -> Vec<(f64, f64)> {
                 n += 1;
             }
         }
-        assert!(n <= 1, "level {level}: {n} fingertip contacts (one expected)");
+        assert!(
+            n <= 1,
+            "level {level}: {n} fingertip contacts (one expected)"
+        );
         if depth > 0.0 {
-            assert!(residual < 1e-6, "level {level}: arm not in static balance, |qacc| {residual}");
+            assert!(
+                residual < 1e-6,
+                "level {level}: arm not in static balance, |qacc| {residual}"
+            );
             curve.push((depth, force));
         }
         if force > max_force_n {
@@ -184,10 +194,13 @@ fn fingertip_press_curve(max_force_n: f64) -> Vec<(f64, f64)> {
 }
 
 fn depth_at(curve: &[(f64, f64)], f: f64) -> Option<f64> {
-    curve.windows(2).find(|w| w[0].1 < f && w[1].1 >= f).map(|w| {
-        let a = (f - w[0].1) / (w[1].1 - w[0].1);
-        w[0].0 + a * (w[1].0 - w[0].0)
-    })
+    curve
+        .windows(2)
+        .find(|w| w[0].1 < f && w[1].1 >= f)
+        .map(|w| {
+            let a = (f - w[0].1) / (w[1].1 - w[0].1);
+            w[0].0 + a * (w[1].0 - w[0].0)
+        })
 }
 
 #[test]
@@ -196,17 +209,30 @@ fn fingertip_presses_follow_its_hertz_law_and_stay_inside_the_tissue() {
     assert!(total < FINGERTIP_RADIUS_M);
     // the issue's check values of the analytic side (mm)
     for (f, want) in [(1.0, 0.39), (10.0, 1.81), (30.0, 3.76)] {
-        assert!((tissue_hertz_depth(f) * 1e3 - want).abs() < 0.01, "Hertz depth at {f} N");
+        assert!(
+            (tissue_hertz_depth(f) * 1e3 - want).abs() < 0.01,
+            "Hertz depth at {f} N"
+        );
     }
     let curve = fingertip_press_curve(31.0);
-    assert!(curve.windows(2).all(|w| w[1].1 > w[0].1), "force not increasing with depth: {curve:?}");
+    assert!(
+        curve.windows(2).all(|w| w[1].1 > w[0].1),
+        "force not increasing with depth: {curve:?}"
+    );
     for f in [1.0, 3.0, 10.0, 30.0] {
-        let depth = depth_at(&curve, f).unwrap_or_else(|| panic!("press never reached {f} N: {curve:?}"));
+        let depth =
+            depth_at(&curve, f).unwrap_or_else(|| panic!("press never reached {f} N: {curve:?}"));
         let want = tissue_hertz_depth(f);
-        assert!((depth / want - 1.0).abs() < 0.15, "{f} N: depth {depth} m vs Hertz {want} m");
+        assert!(
+            (depth / want - 1.0).abs() < 0.15,
+            "{f} N: depth {depth} m vs Hertz {want} m"
+        );
     }
     let deepest = curve.iter().map(|p| p.0).fold(0.0, f64::max);
-    assert!(deepest < total, "pressed through the tissue: {deepest} m >= {total} m");
+    assert!(
+        deepest < total,
+        "pressed through the tissue: {deepest} m >= {total} m"
+    );
 }
 
 /// Impactor ball radius (m) and swing-arm length (hinge to ball centre, m).
@@ -218,13 +244,17 @@ fn effective_mass(d: &Data, body: usize, p: [f64; 3], n: [f64; 3]) -> f64 {
     let nv = d.model().nv();
     let mut jacp = vec![0.0; 3 * nv];
     d.jac(body, p, &mut jacp, None);
-    let row: Vec<f64> = (0..nv).map(|j| (0..3).map(|k| n[k] * jacp[k * nv + j]).sum()).collect();
+    let row: Vec<f64> = (0..nv)
+        .map(|j| (0..3).map(|k| n[k] * jacp[k * nv + j]).sum())
+        .collect();
     let mut a = vec![0.0; nv * nv];
     d.full_mass_matrix(&mut a);
     // solve M x = row (Gaussian elimination with partial pivoting; M is SPD, nv = 8)
     let mut b = row.clone();
     for c in 0..nv {
-        let piv = (c..nv).max_by(|&i, &j| a[i * nv + c].abs().total_cmp(&a[j * nv + c].abs())).unwrap();
+        let piv = (c..nv)
+            .max_by(|&i, &j| a[i * nv + c].abs().total_cmp(&a[j * nv + c].abs()))
+            .unwrap();
         for k in 0..nv {
             a.swap(c * nv + k, piv * nv + k);
         }
@@ -252,18 +282,25 @@ fn effective_mass(d: &Data, body: usize, p: [f64; 3], n: [f64; 3]) -> f64 {
 fn impactor_strike(v: f64) -> (f64, f64) {
     let m = load("scene_touch.xml");
     let mut d = Data::new(m.clone()).unwrap();
-    d.reset_to_keyframe(m.name_to_id(ObjType::Key, "home").unwrap()).unwrap();
+    d.reset_to_keyframe(m.name_to_id(ObjType::Key, "home").unwrap())
+        .unwrap();
     let hinge = m.name_to_id(ObjType::Joint, "impactor_hinge").unwrap();
     let (qa, va) = (m.jnt_qposadr(hinge), m.jnt_dofadr(hinge));
     let contact_angle = -std::f64::consts::FRAC_PI_3;
     d.qpos_mut()[qa] = contact_angle;
     d.forward().unwrap();
-    let (tip, ball) = (m.name_to_id(ObjType::Geom, "fingertip").unwrap(), m.name_to_id(ObjType::Geom, "impactor").unwrap());
+    let (tip, ball) = (
+        m.name_to_id(ObjType::Geom, "fingertip").unwrap(),
+        m.name_to_id(ObjType::Geom, "impactor").unwrap(),
+    );
     let p = [TIP_X_AT_HOME, 0.0, TIP_Z_AT_HOME];
     let m_arm = effective_mass(&d, m.geom_body(tip), p, [1.0, 0.0, 0.0]);
     let m_ball = effective_mass(&d, m.geom_body(ball), p, [1.0, 0.0, 0.0]);
     let m_red = m_arm * m_ball / (m_arm + m_ball);
-    assert!((m_ball - 0.2).abs() < 0.01 && m_arm > 5.0, "m_ball {m_ball} kg, m_arm {m_arm} kg");
+    assert!(
+        (m_ball - 0.2).abs() < 0.01 && m_arm > 5.0,
+        "m_ball {m_ball} kg, m_arm {m_arm} kg"
+    );
     // rigid ball on the tissue: 1/E* = (1 − ν²)/E; R = r_tip r_ball / (r_tip + r_ball)
     let es = TISSUE_E_PA / (1.0 - TISSUE_NU * TISSUE_NU);
     let r = FINGERTIP_RADIUS_M * IMPACTOR_RADIUS_M / (FINGERTIP_RADIUS_M + IMPACTOR_RADIUS_M);
@@ -278,7 +315,11 @@ fn impactor_strike(v: f64) -> (f64, f64) {
         let bias: Vec<f64> = d.qfrc_bias()[..7].to_vec();
         d.ctrl_mut()[..7].copy_from_slice(&bias);
         d.step2().unwrap();
-        let deepest = d.contacts().filter(|c| c.geom1 == tip || c.geom2 == tip).map(|c| c.depth_m()).fold(0.0, f64::max);
+        let deepest = d
+            .contacts()
+            .filter(|c| c.geom1 == tip || c.geom2 == tip)
+            .map(|c| c.depth_m())
+            .fold(0.0, f64::max);
         depth = depth.max(deepest);
         if deepest > 0.0 {
             touched = true;
@@ -294,7 +335,13 @@ fn impactor_strike(v: f64) -> (f64, f64) {
 fn impactor_strikes_reach_the_hertz_depth_of_a_rigid_ball_on_the_tissue() {
     for v in [0.5, 1.0] {
         let (depth, hertz) = impactor_strike(v);
-        assert!((depth / hertz - 1.0).abs() < 0.15, "v {v}: depth {depth} m vs Hertz {hertz} m");
-        assert!(depth < TISSUE_LAYERS_M.iter().sum::<f64>(), "v {v}: through the tissue ({depth} m)");
+        assert!(
+            (depth / hertz - 1.0).abs() < 0.15,
+            "v {v}: depth {depth} m vs Hertz {hertz} m"
+        );
+        assert!(
+            depth < TISSUE_LAYERS_M.iter().sum::<f64>(),
+            "v {v}: through the tissue ({depth} m)"
+        );
     }
 }

@@ -251,13 +251,28 @@ fn two_runs_give_byte_identical_csv_and_summary() {
 #[test]
 fn repeated_impact_raises_pain_and_stiffness_then_recovers() {
     let (s, h, rows) = run_with_csv("repeated-impact");
-    assert_eq!(episode_peaks(&s.transitions, Channel::Mechanical), vec![3], "{:?}", s.transitions);
+    assert_eq!(
+        episode_peaks(&s.transitions, Channel::Mechanical),
+        vec![3],
+        "{:?}",
+        s.transitions
+    );
     let (kd2, depth, t) = (col(&h, "kd_2"), col(&h, "depth_m"), col(&h, "t"));
     let max_kd = rows.iter().map(|r| r[kd2]).fold(0.0, f64::max);
-    assert!(max_kd > 500.0 && max_kd <= 1000.0, "K_d responds within [K*, K_max]: {max_kd}");
+    assert!(
+        max_kd > 500.0 && max_kd <= 1000.0,
+        "K_d responds within [K*, K_max]: {max_kd}"
+    );
     // Several separate strikes reach the fingertip.
-    let onsets = rows.windows(2).filter(|w| w[0][depth] == 0.0 && w[1][depth] > 0.0).count();
+    let onsets = rows
+        .windows(2)
+        .filter(|w| w[0][depth] == 0.0 && w[1][depth] > 0.0)
+        .count();
     assert!(onsets >= 2, "{onsets} strikes reached the tissue");
     let last = rows.last().expect("rows");
-    assert_eq!(s.final_pain_class, 1, "recovers after the last strike (t = {})", last[t]);
+    assert_eq!(
+        s.final_pain_class, 1,
+        "recovers after the last strike (t = {})",
+        last[t]
+    );
 }

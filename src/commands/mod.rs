@@ -14,10 +14,37 @@ pub struct Failure {
 
 /// Bad input: exit code 2.
 pub fn bad_input(e: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 2, error: e.into() }
+    Failure {
+        code: 2,
+        error: e.into(),
+    }
 }
 
 /// Runtime failure: exit code 1.
 pub fn runtime(e: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 1, error: e.into() }
+    Failure {
+        code: 1,
+        error: e.into(),
+    }
+}
+
+/// Install the SIGINT/SIGTERM handlers: the first signal stores its number (2 or 15) in the
+/// returned flag, which the run loop checks every step (traces are closed and kept, marked
+/// incomplete); a second signal while the first is being handled ends the process at once
+/// with 128 + the signal number.
+pub fn interrupt_flag() -> Result<std::sync::Arc<std::sync::atomic::AtomicUsize>, Failure> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize};
+    use std::sync::Arc;
+    let signal = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
+    for (sig, value) in [
+        (signal_hook::consts::SIGINT, 2usize),
+        (signal_hook::consts::SIGTERM, 15usize),
+    ] {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
+            .map_err(runtime)?;
+        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
+        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
+    }
+    Ok(signal)
 }

@@ -6,8 +6,6 @@
 
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicUsize};
-use std::sync::Arc;
 
 use harness::sweep::{self, Axis, Plan, Shard, SweepOptions, VariantEntry, VariantStatus};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -128,18 +126,8 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     };
 
     // As in `arns run`: the first SIGINT/SIGTERM stops the running variants at their next
-    // step (traces kept, marked incomplete) and skips the rest; a second one ends at once.
-    let signal = Arc::new(AtomicUsize::new(0));
-    let seen = Arc::new(AtomicBool::new(false));
-    for (sig, value) in [
-        (signal_hook::consts::SIGINT, 2usize),
-        (signal_hook::consts::SIGTERM, 15usize),
-    ] {
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + value as i32, seen.clone())
-            .map_err(runtime)?;
-        signal_hook::flag::register(sig, seen.clone()).map_err(runtime)?;
-        signal_hook::flag::register_usize(sig, signal.clone(), value).map_err(runtime)?;
-    }
+    // step (traces kept, marked incomplete) and skips the rest.
+    let signal = super::interrupt_flag()?;
 
     let selected = plan
         .variants

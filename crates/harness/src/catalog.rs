@@ -149,10 +149,8 @@ impl Catalog {
         // Unique per call (process id + a counter), so threads of one process cannot collide.
         static STAGING: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let nth = STAGING.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let staging = std::env::temp_dir().join(format!(
-            "arns-models-{h:016x}.{}.{nth}",
-            std::process::id()
-        ));
+        let staging =
+            std::env::temp_dir().join(format!("arns-models-{h:016x}.{}.{nth}", std::process::id()));
         for (p, c) in self.models {
             let target = staging.join(p);
             if let Some(parent) = target.parent() {

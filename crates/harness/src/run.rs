@@ -227,10 +227,22 @@ pub fn run(
 
 /// MuJoCo warnings that end a run as diverged, with what they mean.
 const DIVERGENCE_WARNINGS: [(Warning, &str); 4] = [
-    (Warning::BadQacc, "mjWARN_BADQACC (unstable or NaN acceleration; MuJoCo reset the state)"),
-    (Warning::BadQvel, "mjWARN_BADQVEL (NaN or huge velocity; MuJoCo reset the state)"),
-    (Warning::BadQpos, "mjWARN_BADQPOS (NaN or huge position; MuJoCo reset the state)"),
-    (Warning::BadCtrl, "mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)"),
+    (
+        Warning::BadQacc,
+        "mjWARN_BADQACC (unstable or NaN acceleration; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadQvel,
+        "mjWARN_BADQVEL (NaN or huge velocity; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadQpos,
+        "mjWARN_BADQPOS (NaN or huge position; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadCtrl,
+        "mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)",
+    ),
 ];
 
 /// Everything a run needs, built before the first step (a failure here is a runtime failure
@@ -240,7 +252,8 @@ fn start(prep: &Prepared) -> Result<(Data, Controller, TissueSensor, Script), St
     let failed = |message: String| Status::Failed { t: 0.0, message };
     let mut data = Data::new(prep.model.clone()).map_err(|e| error_status(0.0, e))?;
     if let Some(k) = prep.keyframe {
-        data.reset_to_keyframe(k).map_err(|e| error_status(0.0, e))?;
+        data.reset_to_keyframe(k)
+            .map_err(|e| error_status(0.0, e))?;
     }
     // The controller in the loop; the baseline reads the force measured in the previous step.
     let controller = match sc.controller {
@@ -264,7 +277,8 @@ fn start(prep: &Prepared) -> Result<(Data, Controller, TissueSensor, Script), St
         &prep.origin_name,
     )
     .map_err(|e| failed(e.to_string()))?;
-    let script = Script::new(sc, &prep.model, &prep.origin_name).map_err(|e| failed(e.to_string()))?;
+    let script =
+        Script::new(sc, &prep.model, &prep.origin_name).map_err(|e| failed(e.to_string()))?;
     Ok((data, controller, sensor, script))
 }
 

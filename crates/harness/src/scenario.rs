@@ -138,7 +138,11 @@ pub enum Action {
     SetJointVelocity { joint: String, velocity: f64 },
     /// Put a 1-DoF joint (hinge/slide) at a position and give it a velocity: a repeatable
     /// launch, whatever the object was doing (rad and rad/s, or m and m/s).
-    Launch { joint: String, position: f64, velocity: f64 },
+    Launch {
+        joint: String,
+        position: f64,
+        velocity: f64,
+    },
     /// Give a body a temperature, °C (read by the thermal sensor while it touches the tissue).
     SetTemperature { body: String, celsius: f64 },
     /// Human reset of the nervous system (leaves latched class IV).
@@ -156,7 +160,11 @@ impl Action {
             Action::SetJointVelocity { joint, velocity } => {
                 format!("{joint} launched at {velocity}")
             }
-            Action::Launch { joint, position, velocity } => {
+            Action::Launch {
+                joint,
+                position,
+                velocity,
+            } => {
                 format!("{joint} launched from {position} at {velocity}")
             }
             Action::SetTemperature { body, celsius } => format!("{body} at {celsius} °C"),
@@ -352,7 +360,9 @@ impl Scenario {
                 Action::SetJointVelocity { velocity, .. } => {
                     finite(file, &p("set_joint_velocity.velocity"), *velocity)?;
                 }
-                Action::Launch { position, velocity, .. } => {
+                Action::Launch {
+                    position, velocity, ..
+                } => {
                     finite(file, &p("launch.position"), *position)?;
                     finite(file, &p("launch.velocity"), *velocity)?;
                 }
