@@ -160,29 +160,6 @@ fn full(prep: &Prepared) -> (f64, u64) {
     (secs, allocs() - a0)
 }
 
-/// Prototype of a cheaper, bit-identical τ_G for the `mujoco` wrapper (not used by the
-/// harness): after `mj_step1` the main data already holds the kinematics of q (`cinert`,
-/// `cdof`, from `mj_kinematics` + `mj_comPos` on the same qpos/mocap), so the scratch only needs
-/// them copied, q̇ = 0, `mj_comVel` and `mj_rne(flg_acc = 0)`. Skips the scratch's
-/// `mj_kinematics` + `mj_comPos`.
-fn gravity_after_step1(data: &Data, scratch: &mut Data, out: &mut [f64]) {
-    let model = data.model().clone();
-    let (nbody, nv) = (model.nbody(), model.nv());
-    assert_eq!(out.len(), nv);
-    // SAFETY: both datas belong to `model` (same Arc), arrays are sized by its nbody/nv as
-    // mjdata.h documents; `out` has nv elements; no other reference to the scratch is live.
-    unsafe {
-        let m = model.as_ptr();
-        let d = data.as_ptr();
-        let s = scratch.as_mut_ptr();
-        std::ptr::copy_nonoverlapping((*d).cinert, (*s).cinert, 10 * nbody);
-        std::ptr::copy_nonoverlapping((*d).cdof, (*s).cdof, 6 * nv);
-        std::slice::from_raw_parts_mut((*s).qvel, nv).fill(0.0);
-        mujoco::sys::mj_comVel(m, s);
-        mujoco::sys::mj_rne(m, s, 0, out.as_mut_ptr());
-    }
-}
-
 /// Runs the bare loop and computes τ_G both ways each step: checks bit equality, times each.
 fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
     let sc = &prep.scenario;
@@ -211,7 +188,7 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
         let a = Instant::now();
         data.gravity_torque(&mut s1, &mut g1).expect("gravity");
         let b = Instant::now();
-        gravity_after_step1(&data, &mut s2, &mut g2);
+        data.gravity_torque_after_step1(&mut s2, &mut g2).expect("gravity");
         let c = Instant::now();
         t1 += (b - a).as_secs_f64();
         t2 += (c - b).as_secs_f64();
@@ -318,7 +295,7 @@ fn main() {
 
     let (n, bad, ns1, ns2) = gravity_check(&prep);
     println!(
-        "gravity: Data::gravity_torque {ns1:.0} ns/step, from step1 kinematics (prototype) {ns2:.0} ns/step, ratio {:.2}; bit-different in {bad} of {n} steps",
+        "gravity: Data::gravity_torque {ns1:.0} ns/step, Data::gravity_torque_after_step1 {ns2:.0} ns/step, ratio {:.2}; bit-different in {bad} of {n} steps",
         ns1 / ns2
     );
 

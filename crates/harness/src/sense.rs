@@ -131,7 +131,8 @@ impl TissueSensor {
 
         // M(q) and τ_G(q) on the robot's dofs.
         data.full_mass_matrix(&mut self.full_m);
-        data.gravity_torque(&mut self.scratch, &mut self.full_g)?;
+        // Called right after mj_step1: reuse its kinematics (bit-identical, cheaper).
+        data.gravity_torque_after_step1(&mut self.scratch, &mut self.full_g)?;
         for (r, &dr) in self.dofs.iter().enumerate() {
             self.gravity[r] = self.full_g[dr];
             for (c, &dc) in self.dofs.iter().enumerate() {

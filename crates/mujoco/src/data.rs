@@ -462,6 +462,44 @@ impl Data {
         })
     }
 
+    /// τ_G(q) like [`Data::gravity_torque`], but reusing this data's position-dependent
+    /// kinematics (`cinert`, `cdof`) instead of recomputing them on the scratch: valid only
+    /// right after [`Data::step1`] or [`Data::forward`] on the current `qpos` (and mocap
+    /// poses), before anything changes them. The result is bit-identical to
+    /// [`Data::gravity_torque`] there (checked over the finger-press scenario by
+    /// `crates/harness/benches/loop.rs`) and about 2–3× cheaper (no `mj_kinematics` +
+    /// `mj_comPos` on the scratch): copy, q̇ = 0, `mj_comVel`, `mj_rne(flg_acc = 0)`.
+    pub fn gravity_torque_after_step1(
+        &self,
+        scratch: &mut Data,
+        out: &mut [f64],
+    ) -> Result<(), Error> {
+        if !Arc::ptr_eq(&self.model, &scratch.model) {
+            return Err(Error::ModelMismatch);
+        }
+        let (nbody, nv) = (self.model.nbody(), self.model.nv());
+        if out.len() != nv {
+            return Err(Error::BufferLength {
+                expected: nv,
+                got: out.len(),
+            });
+        }
+        let src = self.raw();
+        let (cinert, cdof) = (src.cinert, src.cdof);
+        scratch.qvel_mut().fill(0.0);
+        let res = out.as_mut_ptr();
+        // SAFETY: both datas belong to the same model (checked above), so `cinert` has
+        // 10·nbody and `cdof` 6·nv doubles in each (mjdata.h); source and destination are
+        // different allocations; `res` has nv elements as mj_rne requires; `&mut scratch`
+        // gives exclusive access to the destination, `&self` keeps the source alive.
+        scratch.guarded(|m, d| unsafe {
+            std::ptr::copy_nonoverlapping(cinert, (*d).cinert, 10 * nbody);
+            std::ptr::copy_nonoverlapping(cdof, (*d).cdof, 6 * nv);
+            sys::mj_comVel(m, d);
+            sys::mj_rne(m, d, 0, res);
+        })
+    }
+
     /// How often MuJoCo raised warning `w` on this data since the last reset.
     pub fn warning_count(&self, w: Warning) -> i32 {
         self.raw().warning[w.to_raw() as usize].number

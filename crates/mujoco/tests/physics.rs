@@ -294,3 +294,33 @@ fn gravity_torque_of_pendulum_is_m_g_l_sin_theta() {
         })
     ));
 }
+
+#[test]
+fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
+    let model = load(CHAIN3);
+    let mut d = data(&model);
+    let (mut s1, mut s2) = (data(&model), data(&model));
+    let nv = model.nv();
+    let mut rng = Rng::new(5);
+    for _ in 0..20 {
+        for q in d.qpos_mut() {
+            *q = 3.0 * rng.uniform() - 1.5;
+        }
+        for v in d.qvel_mut() {
+            *v = 4.0 * rng.uniform() - 2.0;
+        }
+        d.step1().unwrap();
+        let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
+        d.gravity_torque(&mut s1, &mut g1).unwrap();
+        d.gravity_torque_after_step1(&mut s2, &mut g2).unwrap();
+        assert!(g1.iter().any(|g| g.abs() > 1e-3), "a non-trivial pose: {g1:?}");
+        for (a, b) in g1.iter().zip(&g2) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{g1:?} vs {g2:?}");
+        }
+        d.step2().unwrap();
+    }
+    let other = load(CHAIN3);
+    let mut foreign = data(&other);
+    let mut g = vec![0.0; nv];
+    assert!(d.gravity_torque_after_step1(&mut foreign, &mut g).is_err(), "scratch of another model");
+}
