@@ -126,9 +126,10 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             let loaded = CATALOG.load_scenario(&scenario).map_err(bad_input)?;
             let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
             println!(
-                "{}: ok ({} joints, {} steps of {} s)",
+                "{}: ok ({} joint{}, {} steps of {} s)",
                 prep.origin_name,
                 prep.n_joints(),
+                if prep.n_joints() == 1 { "" } else { "s" },
                 prep.scenario.steps(),
                 prep.scenario.timestep_s
             );

@@ -188,7 +188,8 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
         let a = Instant::now();
         data.gravity_torque(&mut s1, &mut g1).expect("gravity");
         let b = Instant::now();
-        data.gravity_torque_after_step1(&mut s2, &mut g2).expect("gravity");
+        data.gravity_torque_after_step1(&mut s2, &mut g2)
+            .expect("gravity");
         let c = Instant::now();
         t1 += (b - a).as_secs_f64();
         t2 += (c - b).as_secs_f64();

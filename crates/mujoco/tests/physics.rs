@@ -313,7 +313,10 @@ fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
         let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
         d.gravity_torque(&mut s1, &mut g1).unwrap();
         d.gravity_torque_after_step1(&mut s2, &mut g2).unwrap();
-        assert!(g1.iter().any(|g| g.abs() > 1e-3), "a non-trivial pose: {g1:?}");
+        assert!(
+            g1.iter().any(|g| g.abs() > 1e-3),
+            "a non-trivial pose: {g1:?}"
+        );
         for (a, b) in g1.iter().zip(&g2) {
             assert_eq!(a.to_bits(), b.to_bits(), "{g1:?} vs {g2:?}");
         }
@@ -322,5 +325,8 @@ fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
     let other = load(CHAIN3);
     let mut foreign = data(&other);
     let mut g = vec![0.0; nv];
-    assert!(d.gravity_torque_after_step1(&mut foreign, &mut g).is_err(), "scratch of another model");
+    assert!(
+        d.gravity_torque_after_step1(&mut foreign, &mut g).is_err(),
+        "scratch of another model"
+    );
 }
