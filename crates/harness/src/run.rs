@@ -12,7 +12,7 @@ use serde::Serialize;
 use crate::baseline::Baseline;
 use crate::catalog::{Catalog, Loaded};
 use crate::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
-use crate::scenario::{ControllerKind, Scenario, ScenarioError};
+use crate::scenario::{resolve_name, ControllerKind, Scenario, ScenarioError};
 use crate::script::{Fired, Script};
 use crate::sense::TissueSensor;
 use crate::thermal::ThermalSensor;
@@ -64,34 +64,34 @@ impl Prepared {
         let mut dof_adr = Vec::with_capacity(n);
         let mut actuator_ids = Vec::with_capacity(n);
         for (i, name) in r.joints.iter().enumerate() {
-            let j = model.name_to_id(ObjType::Joint, name).ok_or_else(|| {
-                ScenarioError::new(
-                    &file,
-                    format!("robot.joints[{i}]"),
-                    format!("no joint named \"{name}\" in the model"),
-                )
-            })?;
+            let j = resolve_name(
+                &model,
+                ObjType::Joint,
+                name,
+                &file,
+                format!("robot.joints[{i}]"),
+            )?;
             qpos_adr.push(model.jnt_qposadr(j));
             dof_adr.push(model.jnt_dofadr(j));
         }
         for (i, name) in r.actuators.iter().enumerate() {
-            let a = model.name_to_id(ObjType::Actuator, name).ok_or_else(|| {
-                ScenarioError::new(
-                    &file,
-                    format!("robot.actuators[{i}]"),
-                    format!("no actuator named \"{name}\" in the model"),
-                )
-            })?;
+            let a = resolve_name(
+                &model,
+                ObjType::Actuator,
+                name,
+                &file,
+                format!("robot.actuators[{i}]"),
+            )?;
             actuator_ids.push(a);
         }
         let keyframe = match &r.keyframe {
-            Some(k) => Some(model.name_to_id(ObjType::Key, k).ok_or_else(|| {
-                ScenarioError::new(
-                    &file,
-                    "robot.keyframe",
-                    format!("no keyframe named \"{k}\" in the model"),
-                )
-            })?),
+            Some(k) => Some(resolve_name(
+                &model,
+                ObjType::Key,
+                k,
+                &file,
+                "robot.keyframe",
+            )?),
             None => None,
         };
         let q_task = match keyframe {

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use mujoco::{Data, Model, ObjType};
 
-use crate::scenario::{Action, Scenario, ScenarioError};
+use crate::scenario::{resolve_name, Action, Scenario, ScenarioError};
 
 /// An event resolved against the model.
 #[derive(Debug, Clone)]
@@ -102,13 +102,7 @@ impl Script {
     pub fn new(scenario: &Scenario, model: &Model, file: &str) -> Result<Self, ScenarioError> {
         let mocap_of = |i: usize, field: &str, body: &str| -> Result<usize, ScenarioError> {
             let path = format!("events[{i}].action.{field}.body");
-            let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
-                ScenarioError::new(
-                    file,
-                    &path,
-                    format!("no body named \"{body}\" in the model"),
-                )
-            })?;
+            let b = resolve_name(model, ObjType::Body, body, file, &path)?;
             model.body_mocap(b).ok_or_else(|| {
                 ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body"))
             })
@@ -139,13 +133,13 @@ impl Script {
                     release_s: *release_s,
                 },
                 Action::SetJointVelocity { joint, velocity } => {
-                    let j = model.name_to_id(ObjType::Joint, joint).ok_or_else(|| {
-                        ScenarioError::new(
-                            file,
-                            format!("events[{i}].action.set_joint_velocity.joint"),
-                            format!("no joint named \"{joint}\" in the model"),
-                        )
-                    })?;
+                    let j = resolve_name(
+                        model,
+                        ObjType::Joint,
+                        joint,
+                        file,
+                        format!("events[{i}].action.set_joint_velocity.joint"),
+                    )?;
                     Resolved::Launch {
                         dof: model.jnt_dofadr(j),
                         velocity: *velocity,
@@ -156,13 +150,13 @@ impl Script {
                     position,
                     velocity,
                 } => {
-                    let j = model.name_to_id(ObjType::Joint, joint).ok_or_else(|| {
-                        ScenarioError::new(
-                            file,
-                            format!("events[{i}].action.launch.joint"),
-                            format!("no joint named \"{joint}\" in the model"),
-                        )
-                    })?;
+                    let j = resolve_name(
+                        model,
+                        ObjType::Joint,
+                        joint,
+                        file,
+                        format!("events[{i}].action.launch.joint"),
+                    )?;
                     Resolved::LaunchFrom {
                         qpos: model.jnt_qposadr(j),
                         dof: model.jnt_dofadr(j),
@@ -171,13 +165,13 @@ impl Script {
                     }
                 }
                 Action::SetTemperature { body, celsius } => {
-                    let b = model.name_to_id(ObjType::Body, body).ok_or_else(|| {
-                        ScenarioError::new(
-                            file,
-                            format!("events[{i}].action.set_temperature.body"),
-                            format!("no body named \"{body}\" in the model"),
-                        )
-                    })?;
+                    let b = resolve_name(
+                        model,
+                        ObjType::Body,
+                        body,
+                        file,
+                        format!("events[{i}].action.set_temperature.body"),
+                    )?;
                     Resolved::Temperature {
                         body: b,
                         celsius: *celsius,

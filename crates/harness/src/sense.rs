@@ -23,7 +23,7 @@
 use mujoco::{Data, GeomType, Model, ObjType};
 use nalgebra::{DMatrix, Vector3};
 
-use crate::scenario::ScenarioError;
+use crate::scenario::{resolve_name, ScenarioError};
 
 /// The contact quantities of one step.
 #[derive(Debug, Clone, Copy, Default)]
@@ -85,13 +85,13 @@ impl TissueSensor {
         let ngeom = model.ngeom();
         let mut is_tissue = vec![false; ngeom];
         for (i, name) in tissue.iter().enumerate() {
-            let g = model.name_to_id(ObjType::Geom, name).ok_or_else(|| {
-                ScenarioError::new(
-                    file,
-                    format!("robot.tissue_geoms[{i}]"),
-                    format!("no geom named \"{name}\" in the model"),
-                )
-            })?;
+            let g = resolve_name(
+                model,
+                ObjType::Geom,
+                name,
+                file,
+                format!("robot.tissue_geoms[{i}]"),
+            )?;
             is_tissue[g] = true;
         }
         let geom_radius_m = (0..ngeom).map(|g| natural_radius(model, g)).collect();
