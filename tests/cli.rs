@@ -3,24 +3,9 @@
 
 mod common;
 
+use common::{run_in as run, stderr, stdout};
+
 use std::path::Path;
-use std::process::Output;
-
-fn run(args: &[&str], cwd: &Path) -> Output {
-    common::arns()
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("spawn arns")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 #[test]
 fn version_names_program_and_mujoco() {

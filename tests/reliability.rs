@@ -7,6 +7,8 @@
 
 mod common;
 
+use common::{stderr, stdout};
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -39,14 +41,6 @@ fn press() -> Value {
 
 fn pretty(v: &Value) -> String {
     serde_json::to_string_pretty(v).unwrap() + "\n"
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn assert_no_panic(o: &Output) {

@@ -6,6 +6,8 @@
 
 mod common;
 
+use common::stderr;
+
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -52,10 +54,6 @@ fn replay_text(text: &str, cfg: &ArnsConfig) -> Vec<Row> {
 
 fn arns(args: &[&str]) -> Output {
     common::arns().args(args).output().expect("spawn arns")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn s(p: &Path) -> &str {

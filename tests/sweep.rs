@@ -2,23 +2,12 @@
 
 mod common;
 
+use common::{run_in as arns, stderr};
+
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Output;
 
 use serde_json::Value;
-
-fn arns(args: &[&str], cwd: &Path) -> Output {
-    common::arns()
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("spawn arns")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn read_json(p: &Path) -> Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));

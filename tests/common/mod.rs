@@ -45,3 +45,22 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).expect("scratch dir");
     dir
 }
+
+/// Run `arns ARGS` in `cwd`, capturing its output.
+pub fn run_in(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
+    arns()
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("spawn arns")
+}
+
+/// A process's stderr as text.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A process's stdout as text.
+pub fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
