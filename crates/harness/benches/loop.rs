@@ -27,7 +27,7 @@ use harness::catalog::{Catalog, Loaded};
 use harness::record::{Event, Recorder, StepRecord};
 use harness::run::{run, Prepared, RunOptions};
 use harness::script::{Fired, Script};
-use mujoco::{Data, ObjType};
+use mujoco::{Data, GravityWorkspace, ObjType};
 
 struct Counting;
 static ALLOCS: AtomicU64 = AtomicU64::new(0);
@@ -175,7 +175,7 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
         data.reset_to_keyframe(k).expect("keyframe");
     }
     let mut s1 = Data::new(model.clone()).expect("scratch");
-    let mut s2 = Data::new(model.clone()).expect("scratch");
+    let mut ws = GravityWorkspace::new(&model);
     let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
     let mut fired = Fired::default();
     let nv = model.nv();
@@ -188,7 +188,7 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
         let a = Instant::now();
         data.gravity_torque(&mut s1, &mut g1).expect("gravity");
         let b = Instant::now();
-        data.gravity_torque_after_step1(&mut s2, &mut g2)
+        data.gravity_torque_after_step1(&mut ws, &mut g2)
             .expect("gravity");
         let c = Instant::now();
         t1 += (b - a).as_secs_f64();

@@ -10,7 +10,8 @@
 //!   tissue is geom2 and −n when it is geom1);
 //! - **J_c**, the 3×n translational Jacobian of the tissue body at the contact point, restricted
 //!   to the robot's joints;
-//! - M(q) (n×n block of `mj_fullM`) and τ_G(q) (gravity-only bias on a scratch `mjData`).
+//! - M(q) (n×n block of `mj_fullM`) and τ_G(q) (the gravity-only bias, q̇ = 0, from the
+//!   step's own `cinert`/`cdof`: [`Data::gravity_torque_after_step1`]).
 //!
 //! After `mj_step2` the constraint forces of the same contacts are valid: the **normal force**
 //! F_n (sum over tissue contacts) and the **stress**, the mean Hertz pressure
@@ -20,7 +21,7 @@
 //! configuration. (Deriving a from the depth instead, a = √(R δ), divides by δ → 0 at the
 //! first and last step of every contact, where MuJoCo's soft contact already carries force.)
 
-use mujoco::{Data, GeomType, Model, ObjType};
+use mujoco::{Data, GeomType, GravityWorkspace, Model, ObjType};
 use nalgebra::{DMatrix, Vector3};
 
 use crate::scenario::{resolve_name, ScenarioError};
@@ -55,7 +56,7 @@ pub struct TissueSensor {
     jacp: Vec<f64>,
     full_m: Vec<f64>,
     full_g: Vec<f64>,
-    scratch: Data,
+    gravity_ws: GravityWorkspace,
     /// J_c, 3×n.
     pub jacobian: DMatrix<f64>,
     /// M(q), n×n.
@@ -97,9 +98,6 @@ impl TissueSensor {
         let geom_radius_m = (0..ngeom).map(|g| natural_radius(model, g)).collect();
         let nv = model.nv();
         let n = dofs.len();
-        let scratch = Data::new(model.clone()).map_err(|e| {
-            ScenarioError::new(file, "model", format!("cannot allocate MuJoCo data: {e}"))
-        })?;
         Ok(Self {
             is_tissue,
             geom_radius_m,
@@ -109,7 +107,7 @@ impl TissueSensor {
             jacp: vec![0.0; 3 * nv],
             full_m: vec![0.0; nv * nv],
             full_g: vec![0.0; nv],
-            scratch,
+            gravity_ws: GravityWorkspace::new(model),
             jacobian: DMatrix::zeros(3, n),
             mass: DMatrix::zeros(n, n),
             gravity: vec![0.0; n],
@@ -131,8 +129,9 @@ impl TissueSensor {
 
         // M(q) and τ_G(q) on the robot's dofs.
         data.full_mass_matrix(&mut self.full_m);
-        // Called right after mj_step1: reuse its kinematics (bit-identical, cheaper).
-        data.gravity_torque_after_step1(&mut self.scratch, &mut self.full_g)?;
+        // Called right after mj_step1: τ_G from its cinert/cdof (bit-identical to the full
+        // recomputation, no scratch mjData).
+        data.gravity_torque_after_step1(&mut self.gravity_ws, &mut self.full_g)?;
         for (r, &dr) in self.dofs.iter().enumerate() {
             self.gravity[r] = self.full_g[dr];
             for (c, &dc) in self.dofs.iter().enumerate() {

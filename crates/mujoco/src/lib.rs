@@ -23,7 +23,7 @@ mod handlers;
 mod model;
 mod types;
 
-pub use data::Data;
+pub use data::{Data, GravityWorkspace};
 pub use error::Error;
 pub use handlers::{install_handlers, take_warnings, MAX_WARNINGS};
 pub use model::Model;

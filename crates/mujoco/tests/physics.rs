@@ -3,7 +3,7 @@
 mod common;
 
 use common::{data, load, mat3n_vec, Rng, CHAIN3};
-use mujoco::{GeomType, ObjType};
+use mujoco::{Data, GeomType, ObjType};
 
 const G: f64 = 9.81;
 
@@ -295,11 +295,197 @@ fn gravity_torque_of_pendulum_is_m_g_l_sin_theta() {
     ));
 }
 
+/// A tree with every joint type (free, ball, hinge + slide on one body, hinge), welded
+/// bodies with and without mass, a massless moving body, a mocap body and a second branch off
+/// the world, under a gravity vector along no axis. `{flags}` is spliced into `<option>`.
+const JOINT_TREE: &str = r#"
+<mujoco model="joint_tree">
+  <option timestep="0.002" gravity="1.3 -2.1 -9.4">{flags}</option>
+  <worldbody>
+    <body name="base" pos="0 0 1">
+      <freejoint name="free"/>
+      <geom type="box" size="0.1 0.08 0.05" mass="3"/>
+      <body name="shoulder" pos="0.1 0 0.05">
+        <joint name="ball" type="ball"/>
+        <geom type="capsule" fromto="0 0 0 0 0 0.3" size="0.03" mass="1.2"/>
+        <body name="elbow" pos="0 0 0.3" euler="10 20 30">
+          <joint name="hinge" type="hinge" axis="0.3 1 0.2"/>
+          <joint name="slide" type="slide" axis="1 0 0.5"/>
+          <geom type="capsule" fromto="0 0 0 0.25 0.02 0" size="0.025" mass="0.8"/>
+          <body name="welded_tool" pos="0.25 0 0" euler="0 30 0">
+            <geom type="sphere" size="0.03" pos="0.02 0.01 0" mass="0.2"/>
+            <body name="welded_massless" pos="0.05 0 0">
+              <site name="tip"/>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+    <body name="arm2" pos="-0.5 0.2 0.5">
+      <joint name="j2a" type="hinge" axis="1 0 0"/>
+      <geom type="capsule" fromto="0 0 0 0 0.3 0" size="0.02" mass="0.5"/>
+      <body name="arm2b" pos="0 0.3 0">
+        <joint name="j2b" type="hinge" axis="0 0 1"/>
+        <inertial pos="0.1 0 0" mass="0.3" diaginertia="0.001 0.002 0.003"/>
+        <body name="arm2c" pos="0.2 0 0">
+          <joint name="j2c" type="slide" axis="0 1 0"/>
+          <inertial pos="0 0 0" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
+        </body>
+      </body>
+    </body>
+    <body name="target" mocap="true" pos="0.3 0.3 0.3">
+      <geom type="box" size="0.02 0.02 0.02" mass="0.1" contype="0" conaffinity="0"/>
+    </body>
+  </worldbody>
+</mujoco>
+"#;
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Re-normalizes the free/ball quaternions in `qpos` (`mj_normalizeQuat`) and the mocap
+/// quaternions (`mju_normalize4`) until their bits stop changing; false if that does not
+/// happen within 8 rounds.
+///
+/// `step1` normalizes these quaternions in place and `Data::gravity_torque` normalizes its
+/// copy of them again, and `mju_normalize4` always divides by the norm, so it is not
+/// idempotent: unless the quaternions are a fixed point, the reference runs the kinematics on
+/// a pose a rounding error away from the one `step1` used.
+fn settle_quaternions(d: &mut Data) -> bool {
+    let m = d.model().clone();
+    for _ in 0..8 {
+        let (q0, mq0) = (bits(d.qpos()), bits(d.mocap_quat()));
+        // SAFETY: valid model; `qpos` has nq elements, as mj_normalizeQuat requires.
+        unsafe { mujoco::sys::mj_normalizeQuat(m.as_ptr(), d.qpos_mut().as_mut_ptr()) };
+        for q in d.mocap_quat_mut().chunks_exact_mut(4) {
+            // SAFETY: a 4-element slice.
+            unsafe { mujoco::sys::mju_normalize4(q.as_mut_ptr()) };
+        }
+        if bits(d.qpos()) == q0 && bits(d.mocap_quat()) == mq0 {
+            return true;
+        }
+    }
+    false
+}
+
+/// The previous implementation of `gravity_torque_after_step1`: `mj_comVel` + `mj_rne(0)`
+/// on a scratch holding `d`'s own `cinert`/`cdof` and q̇ = 0 (no re-normalization).
+fn rne_on_own_kinematics(d: &Data, scratch: &mut Data, out: &mut [f64]) {
+    let (nbody, nv) = (d.model().nbody(), d.model().nv());
+    assert_eq!(out.len(), nv);
+    scratch.qvel_mut().fill(0.0);
+    let m = d.model().as_ptr();
+    let (src, dst) = (d.as_ptr(), scratch.as_mut_ptr());
+    // SAFETY: both datas belong to the same model, so `cinert` holds 10·nbody and `cdof`
+    // 6·nv doubles in each; distinct allocations; `out` has nv elements.
+    unsafe {
+        std::ptr::copy_nonoverlapping((*src).cinert, (*dst).cinert, 10 * nbody);
+        std::ptr::copy_nonoverlapping((*src).cdof, (*dst).cdof, 6 * nv);
+        mujoco::sys::mj_comVel(m, dst);
+        mujoco::sys::mj_rne(m, dst, 0, out.as_mut_ptr());
+    }
+}
+
+/// Counts of [`gravity_bits_agree`].
+#[derive(Debug, Default)]
+struct GravityCounts {
+    /// Torques compared with `Data::gravity_torque`, and how many of them are exactly 0.
+    vs_reference: usize,
+    zeros: usize,
+    /// Torques compared with `mj_comVel` + `mj_rne` on the step's own kinematics.
+    vs_rne: usize,
+    /// Poses whose quaternions did not settle (compared with `mj_rne` only).
+    unsettled: usize,
+}
+
+/// Checks `gravity_torque_after_step1` bit for bit at `n` poses (qpos0, four with every
+/// coordinate a multiple of π/2 — exact-zero torques — then random ones), right after
+/// `step1` and after `forward`: against `mj_comVel` + `mj_rne(0)` on the step's own
+/// kinematics at the raw pose, and against the reference `Data::gravity_torque` once the
+/// quaternions are settled (see [`settle_quaternions`]). `quats` are the qpos addresses of
+/// free/ball quaternions.
+fn gravity_bits_agree(xml: &str, quats: &[usize], n: usize, seed: u64) -> GravityCounts {
+    let model = load(xml);
+    let mut d = data(&model);
+    let (mut scratch, mut rne_scratch) = (data(&model), data(&model));
+    let mut ws = mujoco::GravityWorkspace::new(&model);
+    let nv = model.nv();
+    let mut rng = Rng::new(seed);
+    let mut c = GravityCounts::default();
+    let (mut g1, mut g2, mut g3) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv]);
+    for k in 0..n {
+        if k > 0 {
+            for q in d.qpos_mut() {
+                *q = if k < 5 {
+                    std::f64::consts::FRAC_PI_2 * (rng.uniform() * 4.0).round()
+                } else {
+                    1.5 * rng.uniform()
+                };
+            }
+            for &a in quats {
+                let q = &mut d.qpos_mut()[a..a + 4];
+                let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if norm > 1e-9 {
+                    q.iter_mut().for_each(|x| *x /= norm);
+                } else {
+                    q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
+                }
+            }
+            for v in d.qvel_mut() {
+                *v = 4.0 * rng.uniform(); // must not matter
+            }
+            for p in d.mocap_pos_mut() {
+                *p = rng.uniform();
+            }
+            for q in d.mocap_quat_mut() {
+                *q = rng.uniform();
+            }
+        }
+        for settled in [false, true] {
+            if settled && !settle_quaternions(&mut d) {
+                c.unsettled += 1;
+                continue;
+            }
+            for forward in [false, true] {
+                if forward {
+                    d.forward().unwrap();
+                } else {
+                    d.step1().unwrap();
+                }
+                g2.fill(f64::NAN);
+                d.gravity_torque_after_step1(&mut ws, &mut g2).unwrap();
+                rne_on_own_kinematics(&d, &mut rne_scratch, &mut g3);
+                assert_eq!(
+                    bits(&g3),
+                    bits(&g2),
+                    "pose {k}, forward {forward}: mj_rne {g3:?} vs {g2:?}"
+                );
+                c.vs_rne += nv;
+                if settled {
+                    d.gravity_torque(&mut scratch, &mut g1).unwrap();
+                    assert_eq!(
+                        bits(&g1),
+                        bits(&g2),
+                        "pose {k}, forward {forward}: reference {g1:?} vs {g2:?}\nqpos {:?}",
+                        d.qpos()
+                    );
+                    c.vs_reference += nv;
+                    c.zeros += g1.iter().filter(|g| **g == 0.0).count();
+                }
+            }
+        }
+    }
+    c
+}
+
 #[test]
 fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
+    // Hinge chain: also along a simulated trajectory (step1 → compare → step2).
     let model = load(CHAIN3);
     let mut d = data(&model);
-    let (mut s1, mut s2) = (data(&model), data(&model));
+    let mut scratch = data(&model);
+    let mut ws = mujoco::GravityWorkspace::new(&model);
     let nv = model.nv();
     let mut rng = Rng::new(5);
     for _ in 0..20 {
@@ -309,24 +495,80 @@ fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
         for v in d.qvel_mut() {
             *v = 4.0 * rng.uniform() - 2.0;
         }
-        d.step1().unwrap();
-        let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
-        d.gravity_torque(&mut s1, &mut g1).unwrap();
-        d.gravity_torque_after_step1(&mut s2, &mut g2).unwrap();
-        assert!(
-            g1.iter().any(|g| g.abs() > 1e-3),
-            "a non-trivial pose: {g1:?}"
-        );
-        for (a, b) in g1.iter().zip(&g2) {
-            assert_eq!(a.to_bits(), b.to_bits(), "{g1:?} vs {g2:?}");
+        for _ in 0..10 {
+            d.step1().unwrap();
+            let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
+            d.gravity_torque(&mut scratch, &mut g1).unwrap();
+            d.gravity_torque_after_step1(&mut ws, &mut g2).unwrap();
+            assert!(
+                g1.iter().any(|g| g.abs() > 1e-3),
+                "a non-trivial pose: {g1:?}"
+            );
+            for (a, b) in g1.iter().zip(&g2) {
+                assert_eq!(a.to_bits(), b.to_bits(), "{g1:?} vs {g2:?}");
+            }
+            d.step2().unwrap();
         }
-        d.step2().unwrap();
     }
-    let other = load(CHAIN3);
-    let mut foreign = data(&other);
-    let mut g = vec![0.0; nv];
+    let c = gravity_bits_agree(CHAIN3, &[], 300, 7);
+    eprintln!("chain3: {c:?}");
+    assert_eq!((c.vs_reference, c.unsettled), (300 * 2 * 3, 0));
+
+    // Free + ball + hinge/slide + welded + mocap bodies, non-axis gravity.
+    let tree = JOINT_TREE.replace("{flags}", "");
+    let quats = [3, 7]; // free-joint and ball-joint quaternions in qpos
+    let c = gravity_bits_agree(&tree, &quats, 300, 11);
+    eprintln!("joint tree: {c:?}");
     assert!(
-        d.gravity_torque_after_step1(&mut foreign, &mut g).is_err(),
-        "scratch of another model"
+        c.unsettled < 150 && c.vs_rne == (600 - c.unsettled) * 2 * 14,
+        "most poses settle: {c:?}"
+    );
+    {
+        let model = load(&tree);
+        let mut d = data(&model);
+        d.step1().unwrap();
+        let mut g = vec![0.0; model.nv()];
+        d.gravity_torque_after_step1(&mut mujoco::GravityWorkspace::new(&model), &mut g)
+            .unwrap();
+        assert!(g.iter().filter(|g| g.abs() > 1e-3).count() >= 6, "{g:?}");
+    }
+
+    // Gravity disabled (the gravity vector is set but must be ignored): all +0.
+    let off = JOINT_TREE.replace("{flags}", r#"<flag gravity="disable"/>"#);
+    let c = gravity_bits_agree(&off, &quats, 50, 13);
+    eprintln!("gravity disabled: {c:?}");
+    assert!(
+        c.vs_reference > 0 && c.zeros == c.vs_reference,
+        "all zero: {c:?}"
+    );
+    {
+        let model = load(&off);
+        let mut d = data(&model);
+        d.step1().unwrap();
+        let mut g = vec![1.0; model.nv()];
+        d.gravity_torque_after_step1(&mut mujoco::GravityWorkspace::new(&model), &mut g)
+            .unwrap();
+        assert!(g.iter().all(|g| g.to_bits() == 0), "+0 everywhere: {g:?}");
+    }
+
+    // The workspace is not tied to a model: one of another size is resized and still right.
+    let other = load(&tree);
+    let mut ws_other = mujoco::GravityWorkspace::new(&other);
+    d.step1().unwrap();
+    let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
+    d.gravity_torque(&mut scratch, &mut g1).unwrap();
+    d.gravity_torque_after_step1(&mut ws_other, &mut g2)
+        .unwrap();
+    assert_eq!(
+        g1.iter().map(|g| g.to_bits()).collect::<Vec<_>>(),
+        g2.iter().map(|g| g.to_bits()).collect::<Vec<_>>()
+    );
+    let mut wrong = vec![0.0; nv + 1];
+    assert_eq!(
+        d.gravity_torque_after_step1(&mut ws, &mut wrong),
+        Err(mujoco::Error::BufferLength {
+            expected: nv,
+            got: nv + 1
+        })
     );
 }
