@@ -1,5 +1,8 @@
 //! One full `Nervous::step` for 7 joints in contact (SPD M, J_c given), fresh (after 10
-//! contact steps) and after 100 000 contact steps, to show the O(1) per-step cost.
+//! contact steps) and after 100 000 contact steps, to show the O(1) per-step cost; then with
+//! M changing every step (√M recomputed), slowly and (worst case) arbitrarily.
+//!
+//! Run: `cargo bench -p arns-core --bench step` (≈ 20 s).
 
 use arns_core::{ArnsConfig, Nervous, RobotState, Stimulus};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -99,7 +102,10 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    // Worst case: M changes every step, so √M (warm-started Jacobi) is recomputed each time.
+    // M changes every step: M(0,0) ramps by 1e-4 per step (≈ 3e-5 relative, faster than the
+    // LWR4+'s 90th percentile in finger-press, 1.4e-5) and jumps back every 100 steps, so
+    // √M takes the Newton path with refinement iterations and a basis refresh every ≈ 10
+    // steps.
     let mut a = warmed(&scene, 10);
     let mut k = 10;
     let mut moving = Scene::new();
@@ -110,6 +116,26 @@ fn bench(c: &mut Criterion) {
             black_box(moving.step(&mut a, k))
         })
     });
+    // Worst case: M alternates between two unrelated matrices, so every step refreshes the
+    // basis (warm-started Jacobi from the other matrix's eigenvectors).
+    let mut a = warmed(&scene, 10);
+    let mut k = 10;
+    let mut other = Scene::new();
+    other.m = {
+        let b = DMatrix::from_fn(N, N, |i, j| ((i * 5 + j * 2) % 7) as f64 * 0.07 - 0.2);
+        &b.transpose() * &b + DMatrix::identity(N, N) * 0.2
+    };
+    g.bench_function("mass_unrelated_every_step", |b| {
+        b.iter(|| {
+            k += 1;
+            let sc = if k % 2 == 0 { &scene } else { &other };
+            black_box(sc.step(&mut a, k))
+        })
+    });
+    eprintln!(
+        "√M work in the last case: {:?}",
+        a.controller().mass_sqrt_stats()
+    );
     g.finish();
 }
 

@@ -404,6 +404,14 @@ impl ArnsConfig {
         if n_joints == 0 {
             return Err(ConfigError::invalid("n_joints", 0, ">= 1"));
         }
+        // √M's fixed-size kernels (control/spd_sqrt.rs) go up to MAX_N joints.
+        if n_joints > crate::control::MAX_SQRT_N {
+            return Err(ConfigError::invalid(
+                "n_joints",
+                n_joints,
+                "<= 64 (the largest mass matrix the damping law's square root supports)",
+            ));
+        }
         let n = n_joints;
         // Tissue.
         let t = &self.tissue;

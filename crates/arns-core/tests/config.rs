@@ -15,6 +15,13 @@ fn defaults_validate_for_1_and_7_joints() {
     ArnsConfig::default().validate(1).unwrap();
     ArnsConfig::default().validate(7).unwrap();
     assert!(ArnsConfig::default().validate(0).is_err());
+    // Up to 64 joints (√M's largest kernel); 65 is rejected at validation, not at run time.
+    ArnsConfig::default().validate(64).unwrap();
+    let e = ArnsConfig::default().validate(65).unwrap_err().to_string();
+    assert!(
+        e.contains("n_joints") && e.contains("65") && e.contains("<= 64"),
+        "{e}"
+    );
 }
 
 #[test]

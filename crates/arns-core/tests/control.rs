@@ -114,7 +114,8 @@ proptest! {
     fn sqrt_of_spd_mass_squares_back(n in 1usize..8, vals in prop::collection::vec(-2.0..2.0f64, 49)) {
         let m = spd(n, &vals);
         let mut s = SpdSqrt::new(n);
-        let a = s.compute(&m).unwrap().clone();
+        s.compute(&m).unwrap();
+        let a = s.to_matrix();
         let back = &a * &a;
         prop_assert!((back - &m).abs().max() < 1e-9 * m.abs().max().max(1.0));
         prop_assert!((&a - a.transpose()).abs().max() < 1e-12);
@@ -130,7 +131,8 @@ proptest! {
     ) {
         let m = spd(n, &vals);
         let mut s = SpdSqrt::new(n);
-        let a = s.compute(&m).unwrap().clone();
+        s.compute(&m).unwrap();
+        let a = s.to_matrix();
         let kd = DVector::from_fn(n, |j, _| if uniform { k } else { ks[j] });
         let mut d = DMatrix::zeros(n, n);
         let mut w = DMatrix::zeros(n, n);

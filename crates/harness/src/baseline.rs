@@ -4,7 +4,7 @@
 //! A joint impedance controller holding the task pose with the aRNS's nominal gains:
 //! τ = K* (q_d − q) − D(q) q̇ + τ_G, K* = `arns.control.k_ref_nm_per_rad`, D(q) the damping
 //! law of Eq. (15) with K_d = K* and ζ = `arns.control.damping_ratio`
-//! ([`arns_core::control::damping_matrix`]), saturated at `arns.control.torque_limit_nm`.
+//! ([`arns_core::control::DampingTorque`], shared with the aRNS controller), saturated at `arns.control.torque_limit_nm`.
 //! τ_ff = 0 and K_d = K* always. There are no spikes and no pain classes: the trace's
 //! `pain_class` stays 1, `thermal_class` 1, the spike columns (`p_sigma`, `r_delta`, `r_eff`,
 //! `r_v`, `xi`) 0.
@@ -34,9 +34,9 @@
 //!
 //! The per-step path allocates nothing.
 
-use arns_core::control::{damping_matrix, SpdSqrt};
+use arns_core::control::DampingTorque;
 use arns_core::{ArnsConfig, Output, PainClass, RobotState, SpikeState, Stimulus, ThermalClass};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Damping of the pseudo-inverse J_c⁺ = J_cᵀ (J_c J_cᵀ + λ² I)⁻¹, m.
@@ -198,9 +198,8 @@ pub struct Baseline {
     return_elapsed_s: f64,
     prev_detected: bool,
     reactions: u64,
-    sqrt: SpdSqrt,
-    damping: DMatrix<f64>,
-    chol: DMatrix<f64>,
+    damping: DampingTorque,
+    tau_d: DVector<f64>,
     out: Output,
 }
 
@@ -230,9 +229,8 @@ impl Baseline {
             return_elapsed_s: 0.0,
             prev_detected: false,
             reactions: 0,
-            sqrt: SpdSqrt::new(n),
-            damping: DMatrix::zeros(n, n),
-            chol: DMatrix::zeros(n, n),
+            damping: DampingTorque::new(n),
+            tau_d: DVector::zeros(n),
             out: Output {
                 spikes: SpikeState::ZERO,
                 r_eff: 0.0,
@@ -404,22 +402,17 @@ impl Baseline {
             && robot.gravity_torque.len() == n
             && robot.mass.nrows() == n
             && robot.mass.ncols() == n;
-        let sqrt_ok = ok_dims && self.sqrt.compute(robot.mass).is_ok();
+        let sqrt_ok = ok_dims && self.damping.set_mass(robot.mass).is_ok();
         if sqrt_ok {
-            damping_matrix(
-                self.sqrt.sqrt(),
+            self.damping.torque(
                 &self.k_ref,
                 self.zeta,
-                &mut self.damping,
-                &mut self.chol,
+                robot.qdot,
+                self.tau_d.as_mut_slice(),
             );
             for i in 0..n {
-                let mut dq = 0.0;
-                for j in 0..n {
-                    dq += self.damping[(i, j)] * robot.qdot[j];
-                }
-                self.out.tau[i] =
-                    self.k_ref[i] * (self.out.q_d[i] - robot.q[i]) - dq + robot.gravity_torque[i];
+                self.out.tau[i] = self.k_ref[i] * (self.out.q_d[i] - robot.q[i]) - self.tau_d[i]
+                    + robot.gravity_torque[i];
             }
         } else {
             for i in 0..n {
@@ -448,6 +441,7 @@ impl Baseline {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
 
     fn arns_cfg(n: usize) -> ArnsConfig {
         let mut c = ArnsConfig::default();

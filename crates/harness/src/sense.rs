@@ -132,10 +132,14 @@ impl TissueSensor {
         // Called right after mj_step1: τ_G from its cinert/cdof (bit-identical to the full
         // recomputation, no scratch mjData).
         data.gravity_torque_after_step1(&mut self.gravity_ws, &mut self.full_g)?;
+        let n = self.dofs.len();
+        let mass = self.mass.as_mut_slice();
         for (r, &dr) in self.dofs.iter().enumerate() {
             self.gravity[r] = self.full_g[dr];
+            let row = &self.full_m[dr * self.nv..(dr + 1) * self.nv];
+            // Column-major: element (r, c) at c·n + r.
             for (c, &dc) in self.dofs.iter().enumerate() {
-                self.mass[(r, c)] = self.full_m[dr * self.nv + dc];
+                mass[c * n + r] = row[dc];
             }
         }
 

@@ -37,6 +37,9 @@ use crate::config::{ArnsConfig, PerJoint, ThermalConfig};
 use crate::interpretation::{PainClass, ThermalClass};
 use crate::spiking::{Channel, SpikeState};
 
+mod spd_sqrt;
+pub use spd_sqrt::{SpdSqrt, SqrtStats, MAX_N as MAX_SQRT_N};
+
 /// Eq. (25): k_τ = [0, f_p,max / (2 r_max), f_p,max / (2 r_v,max), 0], so r(δ) and r_v each
 /// contribute half of the maximal pain force f_p,max (N) at their maxima (counts, counts/s).
 pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState {
@@ -49,235 +52,6 @@ pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState
 /// The mass matrix was not symmetric positive definite (or the eigen-solver did not converge).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NotSpd;
-
-/// Allocation-free symmetric SPD square root A = √M (A A = M, A = Aᵀ ≻ 0) by cyclic Jacobi
-/// eigen-decomposition M = V Λ Vᵀ, A = V Λ^{1/2} Vᵀ, warm-started from the previous V and
-/// skipped entirely when M is bitwise unchanged.
-#[derive(Debug, Clone)]
-pub struct SpdSqrt {
-    m_cached: DMatrix<f64>,
-    a: DMatrix<f64>,
-    work: DMatrix<f64>,
-    tmp: DMatrix<f64>,
-    msym: DMatrix<f64>,
-    v: DMatrix<f64>,
-    valid: bool,
-    solves: u64,
-}
-
-impl SpdSqrt {
-    /// Workspace for n×n matrices.
-    pub fn new(n: usize) -> Self {
-        SpdSqrt {
-            m_cached: DMatrix::zeros(n, n),
-            a: DMatrix::zeros(n, n),
-            work: DMatrix::zeros(n, n),
-            tmp: DMatrix::zeros(n, n),
-            msym: DMatrix::zeros(n, n),
-            v: DMatrix::identity(n, n),
-            valid: false,
-            solves: 0,
-        }
-    }
-
-    /// The last computed √M.
-    pub fn sqrt(&self) -> &DMatrix<f64> {
-        &self.a
-    }
-
-    /// Number of eigen-decompositions performed (cache misses).
-    pub fn solves(&self) -> u64 {
-        self.solves
-    }
-
-    /// Computes √M (n×n, must be finite, symmetric to 1e-9 relative, positive definite).
-    pub fn compute(&mut self, m: &DMatrix<f64>) -> Result<&DMatrix<f64>, NotSpd> {
-        let n = self.a.nrows();
-        if m.nrows() != n || m.ncols() != n {
-            return Err(NotSpd);
-        }
-        if self.valid && m == &self.m_cached {
-            return Ok(&self.a);
-        }
-        self.valid = false;
-        let mut max_abs = 0.0_f64;
-        for v in m.iter() {
-            if !v.is_finite() {
-                return Err(NotSpd);
-            }
-            max_abs = max_abs.max(v.abs());
-        }
-        if max_abs == 0.0 {
-            return Err(NotSpd);
-        }
-        for i in 0..n {
-            for j in 0..i {
-                if (m[(i, j)] - m[(j, i)]).abs() > 1e-9 * max_abs {
-                    return Err(NotSpd);
-                }
-            }
-        }
-        // The 7-joint arm gets a copy of the kernels with n known at compile time (short fixed
-        // loops, unrolled); the arithmetic is the same either way.
-        if n == 7 {
-            self.solve(m, 7)?;
-        } else {
-            self.solve(m, n)?;
-        }
-        self.m_cached.copy_from(m);
-        self.valid = true;
-        Ok(&self.a)
-    }
-
-    /// Eigen-decomposition of the validated `m` (n×n) and A = V Λ^{1/2} Vᵀ into `self.a`.
-    #[inline(always)]
-    fn solve(&mut self, m: &DMatrix<f64>, n: usize) -> Result<(), NotSpd> {
-        // Warm start: work = Vᵀ Msym V (cold start every 256 solves against drift).
-        //
-        // Performance: all products below run on the column-major slices of the matrices
-        // (contiguous columns, no per-element bounds checks) and evaluate exactly the same
-        // floating-point operations in the same order as the textbook triple loops, so the
-        // result is bit-identical to them: Msym(i,k) = 0.5 (M(i,k) + M(k,i)) is formed once
-        // (it is symmetric bit for bit, so column i of Msym is row i), and
-        // tmp(i,j) = Σ_k Msym(i,k) V(k,j), work(i,j) = Σ_k V(k,i) tmp(k,j) are dot products of
-        // two columns, accumulated from 0.0 in ascending k.
-        if self.solves.is_multiple_of(256) {
-            self.v.fill_with_identity();
-        }
-        {
-            let ms = self.msym.as_mut_slice();
-            for k in 0..n {
-                for i in 0..n {
-                    ms[k * n + i] = 0.5 * (m[(i, k)] + m[(k, i)]);
-                }
-            }
-            let v = self.v.as_slice();
-            let tmp = self.tmp.as_mut_slice();
-            for j in 0..n {
-                let vj = &v[j * n..(j + 1) * n];
-                for i in 0..n {
-                    tmp[j * n + i] = dot0(&ms[i * n..(i + 1) * n], vj);
-                }
-            }
-            let work = self.work.as_mut_slice();
-            for j in 0..n {
-                let tj = &tmp[j * n..(j + 1) * n];
-                for i in 0..n {
-                    work[j * n + i] = dot0(&v[i * n..(i + 1) * n], tj);
-                }
-            }
-        }
-        self.solves += 1;
-        jacobi(&mut self.work, &mut self.v, n)?;
-        let mut lmax = 0.0_f64;
-        for i in 0..n {
-            lmax = lmax.max(self.work[(i, i)]);
-        }
-        for i in 0..n {
-            let l = self.work[(i, i)];
-            if l.is_nan() || l <= 1e-14 * lmax || !l.is_finite() {
-                return Err(NotSpd);
-            }
-            self.work[(i, i)] = l.sqrt();
-        }
-        // A(i,j) = Σ_k (V(i,k) w_k) V(j,k): rows of V are the columns of Vᵀ (kept in `tmp`),
-        // the square roots w_k of the eigenvalues are gathered into the first column of `work`.
-        {
-            let v = self.v.as_slice();
-            let vt = self.tmp.as_mut_slice();
-            for i in 0..n {
-                for k in 0..n {
-                    vt[i * n + k] = v[k * n + i];
-                }
-            }
-            let work = self.work.as_mut_slice();
-            for k in 0..n {
-                work[k] = work[k * n + k];
-            }
-            let w = &work[..n];
-            let a = self.a.as_mut_slice();
-            for i in 0..n {
-                let vi = &vt[i * n..(i + 1) * n];
-                for j in 0..=i {
-                    let vj = &vt[j * n..(j + 1) * n];
-                    let mut acc = 0.0;
-                    for ((x, wk), y) in vi.iter().zip(w).zip(vj) {
-                        acc += x * wk * y;
-                    }
-                    a[j * n + i] = acc;
-                    a[i * n + j] = acc;
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Cyclic Jacobi on a symmetric matrix `a` (in place, becomes diagonal), accumulating the
-/// rotations into `v` (a_in = v a_out vᵀ when v starts as identity).
-#[inline(always)]
-fn jacobi(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, n: usize) -> Result<(), NotSpd> {
-    // Column-major slices: A(k,p) = a[p n + k]. Same operations, same order as the indexed
-    // loops (column update of A, then row update, then V), without bounds checks.
-    debug_assert_eq!(n, a.nrows());
-    let a = a.as_mut_slice();
-    let v = v.as_mut_slice();
-    for _sweep in 0..60 {
-        let mut rotated = false;
-        for p in 0..n {
-            for q in (p + 1)..n {
-                let apq = a[q * n + p];
-                let (app, aqq) = (a[p * n + p], a[q * n + q]);
-                if apq.abs() <= 1e-300 || apq.abs() <= 1e-17 * (app.abs() * aqq.abs()).sqrt() {
-                    a[q * n + p] = 0.0;
-                    a[p * n + q] = 0.0;
-                    continue;
-                }
-                rotated = true;
-                let theta = (aqq - app) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                rotate_columns(a, n, p, q, c, s);
-                for col in a.chunks_exact_mut(n) {
-                    let (apk, aqk) = (col[p], col[q]);
-                    col[p] = c * apk - s * aqk;
-                    col[q] = s * apk + c * aqk;
-                }
-                a[q * n + p] = 0.0;
-                a[p * n + q] = 0.0;
-                rotate_columns(v, n, p, q, c, s);
-            }
-        }
-        if !rotated {
-            return Ok(());
-        }
-    }
-    Err(NotSpd)
-}
-
-/// Columns p < q of the column-major n×n `m`: (m_p, m_q) ← (c m_p − s m_q, s m_p + c m_q).
-#[inline(always)]
-fn rotate_columns(m: &mut [f64], n: usize, p: usize, q: usize, c: f64, s: f64) {
-    let (lo, hi) = m.split_at_mut(q * n);
-    let cp = &mut lo[p * n..(p + 1) * n];
-    let cq = &mut hi[..n];
-    for (x, y) in cp.iter_mut().zip(cq.iter_mut()) {
-        let (xp, xq) = (*x, *y);
-        *x = c * xp - s * xq;
-        *y = s * xp + c * xq;
-    }
-}
-
-/// Σ_k x_k y_k accumulated from 0.0 in ascending k (the order of the reference loops).
-#[inline(always)]
-fn dot0(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = 0.0;
-    for (a, b) in x.iter().zip(y) {
-        acc += a * b;
-    }
-    acc
-}
 
 /// Damping matrix of Eq. (15): D = A D_ξ K1 + K1 D_ξ A = ζ (A K1 + K1 A), K1 = √K_d, written
 /// into `out`, so D_ij = ζ A_ij (√K_i + √K_j).
@@ -340,6 +114,78 @@ fn cholesky_ok(m: &DMatrix<f64>, l: &mut DMatrix<f64>) -> bool {
         }
     }
     true
+}
+
+/// The damping torque of Eq. (15), τ_D = D(q) q̇ with D = ζ (A K1 + K1 A), A = √M, computed
+/// without allocation. Shared by the pain controller and the baseline reflex.
+///
+/// When K_d ∝ I (all entries equal, the paper's choice and every shipped scenario's), D =
+/// 2ζ√k A is SPD by construction and τ_D = 2ζ√k (A q̇) needs only A applied to q̇ (three
+/// matrix–vector products in √M's basis). Otherwise D is formed and checked by
+/// [`damping_matrix`] (with its SPD fallback, counted in [`DampingTorque::fallbacks`]).
+#[derive(Debug, Clone)]
+pub struct DampingTorque {
+    sqrt: SpdSqrt,
+    d: DMatrix<f64>,
+    chol: DMatrix<f64>,
+    fallbacks: u64,
+}
+
+impl DampingTorque {
+    /// Workspace for n joints.
+    pub fn new(n: usize) -> Self {
+        DampingTorque {
+            sqrt: SpdSqrt::new(n),
+            d: DMatrix::zeros(n, n),
+            chol: DMatrix::zeros(n, n),
+            fallbacks: 0,
+        }
+    }
+
+    /// Updates √M for `mass` (see [`SpdSqrt::compute`]).
+    pub fn set_mass(&mut self, mass: &DMatrix<f64>) -> Result<(), NotSpd> {
+        self.sqrt.compute(mass)
+    }
+
+    /// out = D(q) q̇ for the M of the last successful [`DampingTorque::set_mass`], stiffness
+    /// diagonal `k_d` (≥ 0) and damping ratio `zeta`. `k_d`, `qdot` and `out` have n entries.
+    pub fn torque(&mut self, k_d: &DVector<f64>, zeta: f64, qdot: &[f64], out: &mut [f64]) {
+        let n = k_d.len();
+        let k0 = k_d[0];
+        if k_d.iter().all(|k| *k == k0) {
+            self.sqrt.apply(qdot, out);
+            let f = zeta * (k0.sqrt() + k0.sqrt());
+            for o in out.iter_mut() {
+                *o *= f;
+            }
+            return;
+        }
+        if damping_matrix(self.sqrt.sqrt(), k_d, zeta, &mut self.d, &mut self.chol) {
+            self.fallbacks += 1;
+        }
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            let mut acc = 0.0;
+            for (j, qd) in qdot.iter().enumerate().take(n) {
+                acc += self.d[(i, j)] * qd;
+            }
+            *o = acc;
+        }
+    }
+
+    /// √M of the last successful [`DampingTorque::set_mass`] (a copy; for inspection).
+    pub fn mass_sqrt(&self) -> DMatrix<f64> {
+        self.sqrt.to_matrix()
+    }
+
+    /// Steps where D was not PD and the SPD fallback was used.
+    pub fn fallbacks(&self) -> u64 {
+        self.fallbacks
+    }
+
+    /// Work counters of the square root.
+    pub fn sqrt_stats(&self) -> SqrtStats {
+        self.sqrt.stats()
+    }
 }
 
 /// Per-class gains resolved to per-joint vectors.
@@ -414,9 +260,8 @@ pub struct PainController {
     th_speed: DVector<f64>,
     prev_engaged: bool,
     // Workspaces / outputs.
-    sqrt: SpdSqrt,
-    damping: DMatrix<f64>,
-    chol: DMatrix<f64>,
+    damping: DampingTorque,
+    tau_d: DVector<f64>,
     dir: DVector<f64>,
     /// Desired equilibrium q_d (pain + thermal).
     pub(crate) q_d: DVector<f64>,
@@ -426,7 +271,6 @@ pub struct PainController {
     pub(crate) tau_ff: DVector<f64>,
     /// Commanded (saturated) torque.
     pub(crate) tau: DVector<f64>,
-    damping_fallbacks: u64,
 }
 
 impl PainController {
@@ -472,9 +316,8 @@ impl PainController {
             th_target: z(),
             th_speed: z(),
             prev_engaged: false,
-            sqrt: SpdSqrt::new(n),
-            damping: DMatrix::zeros(n, n),
-            chol: DMatrix::zeros(n, n),
+            damping: DampingTorque::new(n),
+            tau_d: z(),
             dir: z(),
             q_d: q_task.clone(),
             k_d: k_ref.clone(),
@@ -482,7 +325,6 @@ impl PainController {
             tau: z(),
             k_ref,
             q_task,
-            damping_fallbacks: 0,
         }
     }
 
@@ -511,21 +353,17 @@ impl PainController {
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
     }
-    /// The last damping matrix D(q) of Eq. (15).
-    pub fn damping(&self) -> &DMatrix<f64> {
-        &self.damping
-    }
-    /// The last √M.
-    pub fn mass_sqrt(&self) -> &DMatrix<f64> {
-        self.sqrt.sqrt()
+    /// √M of the last step (a copy; for inspection).
+    pub fn mass_sqrt(&self) -> DMatrix<f64> {
+        self.damping.mass_sqrt()
     }
     /// Steps where D of Eq. (15) was not PD and the SPD fallback was used.
     pub fn damping_fallbacks(&self) -> u64 {
-        self.damping_fallbacks
+        self.damping.fallbacks()
     }
-    /// Eigen-decompositions of M performed so far.
-    pub fn mass_sqrt_solves(&self) -> u64 {
-        self.sqrt.solves()
+    /// Work counters of √M (solves, basis refreshes, Newton iterations).
+    pub fn mass_sqrt_stats(&self) -> SqrtStats {
+        self.damping.sqrt_stats()
     }
 
     /// True when q_d = q_d(t_c), K_d = K* and τ_p = 0 exactly (the controller part of "full
@@ -538,7 +376,7 @@ impl PainController {
 
     /// Checks (and caches the square root of) the mass matrix.
     pub fn check_mass(&mut self, mass: &DMatrix<f64>) -> Result<(), NotSpd> {
-        self.sqrt.compute(mass).map(|_| ())
+        self.damping.set_mass(mass)
     }
 
     /// Back to the task at rest (human reset).
@@ -712,23 +550,13 @@ impl PainController {
             self.q_d[j] = self.q_d_pain[j] + self.th_offset[j];
         }
         // --- Eq. (15).
-        self.sqrt.compute(inp.mass)?;
-        if damping_matrix(
-            self.sqrt.sqrt(),
-            &self.k_d,
-            self.zeta,
-            &mut self.damping,
-            &mut self.chol,
-        ) {
-            self.damping_fallbacks += 1;
-        }
+        self.damping.set_mass(inp.mass)?;
+        self.damping
+            .torque(&self.k_d, self.zeta, inp.qdot, self.tau_d.as_mut_slice());
         for i in 0..n {
-            let mut dq = 0.0;
-            for j in 0..n {
-                dq += self.damping[(i, j)] * inp.qdot[j];
-            }
-            self.tau[i] =
-                self.k_d[i] * (self.q_d[i] - inp.q[i]) - dq + self.tau_ff[i] + inp.gravity[i];
+            self.tau[i] = self.k_d[i] * (self.q_d[i] - inp.q[i]) - self.tau_d[i]
+                + self.tau_ff[i]
+                + inp.gravity[i];
         }
         self.prev_engaged = engaged;
         Ok(self.saturate())
