@@ -12,8 +12,10 @@
 //!
 //! A counting global allocator checks that the per-step path allocates nothing after
 //! start-up: a recorder reads the allocation counter at every `record_step`, so the count
-//! between two consecutive steps is the allocations of one step (event steps — labels,
-//! transition notes — are reported separately).
+//! between two consecutive steps is the allocations of one step (steps with events — scripted
+//! labels, contact and transition notes — are counted separately). Both counts must be 0, and
+//! the gravity torque must match the full recomputation bit for bit at every step: the bench
+//! panics otherwise, also in its smoke run under `cargo test --all-targets`.
 //!
 //! Run: `cargo bench -p arns-harness --bench loop` (without `--bench` in its arguments, as
 //! under `cargo test --all-targets`, it only does a 0.3 s smoke run).
@@ -114,7 +116,7 @@ fn bare(prep: &Prepared) -> (f64, u64) {
         data.reset_to_keyframe(k).expect("keyframe");
     }
     let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
-    let mut fired = Fired::default();
+    let mut fired = script.fired();
     let ids = |kind, names: &[String]| -> Vec<usize> {
         names
             .iter()
@@ -177,7 +179,7 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
     let mut s1 = Data::new(model.clone()).expect("scratch");
     let mut ws = GravityWorkspace::new(&model);
     let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
-    let mut fired = Fired::default();
+    let mut fired = script.fired();
     let nv = model.nv();
     let (mut g1, mut g2) = (vec![0.0; nv], vec![0.0; nv]);
     let (mut t1, mut t2) = (0.0, 0.0);
@@ -293,11 +295,24 @@ fn main() {
         "  allocating ordinary steps (step, allocations): {:?}",
         probe.allocating_steps
     );
+    // A regression check, also in the smoke run under `cargo test --all-targets` (whose 0.3 s
+    // include the scripted move at step 200 and contact events): no step allocates.
+    assert!(
+        probe.allocs_in_steps == 0 && probe.allocs_in_event_steps == 0,
+        "the per-step path allocated: {} in ordinary steps {:?}, {} in event steps",
+        probe.allocs_in_steps,
+        probe.allocating_steps,
+        probe.allocs_in_event_steps
+    );
 
     let (n, bad, ns1, ns2) = gravity_check(&prep);
     println!(
         "gravity: Data::gravity_torque {ns1:.0} ns/step, Data::gravity_torque_after_step1 {ns2:.0} ns/step, ratio {:.2}; bit-different in {bad} of {n} steps",
         ns1 / ns2
+    );
+    assert_eq!(
+        bad, 0,
+        "gravity_torque_after_step1 differs in {bad} of {n} steps"
     );
 
     // Warm-up (page faults, caches).

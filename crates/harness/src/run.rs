@@ -13,7 +13,7 @@ use crate::baseline::Baseline;
 use crate::catalog::{Catalog, Loaded};
 use crate::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
 use crate::scenario::{resolve_name, ControllerKind, Scenario, ScenarioError};
-use crate::script::{Fired, Script};
+use crate::script::Script;
 use crate::sense::TissueSensor;
 use crate::thermal::ThermalSensor;
 
@@ -299,7 +299,8 @@ fn run_inner(
         timestep_s: dt,
         complete: false,
         status: Status::Completed,
-        transitions: Vec::new(),
+        // Room for 1024 transitions before the list grows (an allocation in a step).
+        transitions: Vec::with_capacity(1024),
         peak: Peak::default(),
         saturated_steps: 0,
         mujoco_warnings: Vec::new(),
@@ -319,7 +320,12 @@ fn run_inner(
 
     let mut q = vec![0.0; n];
     let mut qdot = vec![0.0; n];
-    let mut fired = Fired::default();
+    // Everything the loop may need per step is made here, so that steps allocate nothing
+    // (events included, unless a recorder copies them): the fired-label list has room for
+    // every scripted event, the contact notes are shared strings.
+    let mut fired = script.fired();
+    let contact_begins: Arc<str> = Arc::from("tissue contact begins");
+    let contact_lost: Arc<str> = Arc::from("contact lost");
     let mut prev_pain = 1u8;
     let mut prev_thermal = 1u8;
     let mut prev_contact = false;
@@ -465,9 +471,9 @@ fn run_inner(
         }
         if sample.in_contact != prev_contact {
             let text = if sample.in_contact {
-                "tissue contact begins"
+                &contact_begins
             } else {
-                "contact lost"
+                &contact_lost
             };
             emit(
                 recorders,
@@ -475,7 +481,7 @@ fn run_inner(
                 Event {
                     step: k,
                     t_s: t,
-                    kind: EventKind::Note(text.to_owned()),
+                    kind: EventKind::Note(Arc::clone(text)),
                 },
             );
             prev_contact = sample.in_contact;

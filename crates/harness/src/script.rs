@@ -4,6 +4,7 @@
 //! p(t) = p0 + (p1 − p0)·(1 − cos(π τ))/2, τ = (t − t0)/T.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use mujoco::{Data, Model, ObjType};
 
@@ -42,20 +43,40 @@ enum Resolved {
     Note,
 }
 
-/// Piecewise cosine trajectory of one mocap body: waypoints (time, position).
+/// Most waypoints of a motion (`press`: start, contact, end of hold, back).
+const MAX_KNOTS: usize = 4;
+
+/// Piecewise cosine trajectory of one mocap body: waypoints (time, position), fixed storage so
+/// starting a motion allocates nothing.
 #[derive(Debug, Clone)]
 struct Motion {
     mocap: usize,
-    knots: Vec<(f64, [f64; 3])>,
+    knot_buf: [(f64, [f64; 3]); MAX_KNOTS],
+    len: usize,
 }
 
 impl Motion {
+    fn new(mocap: usize, knots: &[(f64, [f64; 3])]) -> Self {
+        let mut knot_buf = [(0.0, [0.0; 3]); MAX_KNOTS];
+        knot_buf[..knots.len()].copy_from_slice(knots);
+        Motion {
+            mocap,
+            knot_buf,
+            len: knots.len(),
+        }
+    }
+
+    fn knots(&self) -> &[(f64, [f64; 3])] {
+        &self.knot_buf[..self.len]
+    }
+
     fn at(&self, t: f64) -> [f64; 3] {
-        let first = self.knots[0];
+        let knots = self.knots();
+        let first = knots[0];
         if t <= first.0 {
             return first.1;
         }
-        for w in self.knots.windows(2) {
+        for w in knots.windows(2) {
             let ((t0, p0), (t1, p1)) = (w[0], w[1]);
             if t <= t1 {
                 let span = t1 - t0;
@@ -71,19 +92,20 @@ impl Motion {
                 ];
             }
         }
-        self.knots[self.knots.len() - 1].1
+        knots[knots.len() - 1].1
     }
 
     fn end(&self) -> f64 {
-        self.knots[self.knots.len() - 1].0
+        self.knots()[self.len - 1].0
     }
 }
 
-/// What the loop must do after applying this step's events.
+/// What the loop must do after applying this step's events. Make it with
+/// [`Script::fired`] so that its label list never grows during a run.
 #[derive(Debug, Default)]
 pub struct Fired {
-    /// Labels of the events that fired (for the event log).
-    pub labels: Vec<String>,
+    /// Labels of the events that fired (for the event log; shared, cloning allocates nothing).
+    pub labels: Vec<Arc<str>>,
     /// A human reset of the nervous system was requested.
     pub reset: bool,
 }
@@ -91,7 +113,7 @@ pub struct Fired {
 /// The event engine.
 #[derive(Debug)]
 pub struct Script {
-    events: Vec<(f64, Resolved, String)>,
+    events: Vec<(f64, Resolved, Arc<str>)>,
     next: usize,
     motions: Vec<Motion>,
     temperature: HashMap<usize, f64>,
@@ -180,15 +202,28 @@ impl Script {
                 Action::Reset => Resolved::Reset,
                 Action::Note { .. } => Resolved::Note,
             };
-            events.push((ev.at_s, r, ev.action.label()));
+            events.push((ev.at_s, r, Arc::from(ev.action.label())));
         }
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Room for every motion and temperature the script can start, so `apply` never
+        // allocates.
+        let count = |f: fn(&Resolved) -> bool| events.iter().filter(|(_, r, _)| f(r)).count();
+        let motions = count(|r| matches!(r, Resolved::Move { .. } | Resolved::Press { .. }));
+        let temperatures = count(|r| matches!(r, Resolved::Temperature { .. }));
         Ok(Self {
             events,
             next: 0,
-            motions: Vec::new(),
-            temperature: HashMap::new(),
+            motions: Vec::with_capacity(motions),
+            temperature: HashMap::with_capacity(temperatures),
         })
+    }
+
+    /// A [`Fired`] with room for every label of this script.
+    pub fn fired(&self) -> Fired {
+        Fired {
+            labels: Vec::with_capacity(self.events.len()),
+            reset: false,
+        }
     }
 
     /// Temperature of a body, if a scenario event set one.
@@ -210,10 +245,7 @@ impl Script {
                     duration_s,
                 } => {
                     let from = mocap_pos(data, mocap);
-                    self.start_motion(Motion {
-                        mocap,
-                        knots: vec![(t_s, from), (t_s + duration_s, to)],
-                    });
+                    self.start_motion(Motion::new(mocap, &[(t_s, from), (t_s + duration_s, to)]));
                 }
                 Resolved::Press {
                     mocap,
@@ -225,10 +257,10 @@ impl Script {
                     let from = mocap_pos(data, mocap);
                     let t1 = t_s + approach_s;
                     let t2 = t1 + hold_s;
-                    self.start_motion(Motion {
+                    self.start_motion(Motion::new(
                         mocap,
-                        knots: vec![(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)],
-                    });
+                        &[(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)],
+                    ));
                 }
                 Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
                 Resolved::LaunchFrom {
@@ -273,14 +305,14 @@ mod tests {
 
     #[test]
     fn cosine_motion_hits_waypoints_and_midpoint() {
-        let m = Motion {
-            mocap: 0,
-            knots: vec![
+        let m = Motion::new(
+            0,
+            &[
                 (1.0, [0.0; 3]),
                 (3.0, [2.0, 0.0, -4.0]),
                 (4.0, [2.0, 0.0, -4.0]),
             ],
-        };
+        );
         assert_eq!(m.at(0.0), [0.0; 3]);
         assert_eq!(m.at(1.0), [0.0; 3]);
         let mid = m.at(2.0);

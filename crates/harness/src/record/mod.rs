@@ -1,6 +1,8 @@
 //! Recorders: sinks that receive one [`StepRecord`] per control step and the run's
 //! [`Event`]s. The loop does not know which sinks are attached.
 
+use std::sync::Arc;
+
 /// Everything recorded about one control step. Borrowed so that recording allocates nothing
 /// on the per-step path.
 #[derive(Debug, Clone, Copy)]
@@ -68,7 +70,8 @@ pub enum EventKind {
     /// A pain-class transition (classes 1-based: I = 1).
     Transition { channel: Channel, from: u8, to: u8 },
     /// A scripted scenario event or a notable occurrence (press starts, contact lost, reset).
-    Note(String),
+    /// Shared text, so emitting it allocates nothing.
+    Note(Arc<str>),
     /// A fault (divergence, MuJoCo warning).
     Warning(String),
 }

@@ -668,7 +668,7 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
                 level,
             )
         }
-        EventKind::Note(s) => (s.clone(), TextLogLevel::INFO),
+        EventKind::Note(s) => (s.to_string(), TextLogLevel::INFO),
         EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),
     }
 }
