@@ -28,7 +28,7 @@ use std::time::Instant;
 use harness::catalog::{Catalog, Loaded};
 use harness::record::{Event, Recorder, StepRecord};
 use harness::run::{run, Prepared, RunOptions};
-use harness::script::{Fired, Script};
+use harness::script::Script;
 use mujoco::{Data, GravityWorkspace, ObjType};
 
 struct Counting;
