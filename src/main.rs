@@ -240,9 +240,19 @@ fn run_command(
             joint_names: prep.joint_names.clone(),
         };
         let scene = harness::record::rerun::SceneGeometry::from_model(&prep.model);
-        let rec = harness::record::rerun::RerunRecorder::create(p, &meta, &scene, 60.0)
-            .with_context(|| format!("--rrd {}", p.display()))
-            .map_err(bad_input)?;
+        let rec = match harness::record::rerun::RerunRecorder::create(p, &meta, &scene, 60.0) {
+            Ok(rec) => rec,
+            Err(e) => {
+                // Nothing has run: leave no CSV behind either (a failed removal of the empty
+                // `.partial` would only hide the real error, so it is not reported).
+                if let Some(c) = csv_rec.take() {
+                    let _ = c.discard();
+                }
+                return Err(bad_input(
+                    anyhow::Error::new(e).context(format!("--rrd {}", p.display())),
+                ));
+            }
+        };
         recorders.push(Box::new(rec));
     }
 

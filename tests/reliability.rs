@@ -573,6 +573,13 @@ fn cases() -> Vec<Case> {
             &["run", "out/", "--no-rrd"],
             &["out/", "cannot read scenario file"],
         ),
+        // --- outputs
+        cli_case(
+            "rrd-device-full",
+            "`--csv out/t.csv --rrd /dev/full` (the `.rrd` cannot be written; the CSV was already open)",
+            &["run", "paper-fig5", "--csv", "out/t.csv", "--rrd", "/dev/full"],
+            &["--rrd /dev/full", "No space left on device"],
+        ),
         // --- command line
         cli_case(
             "cli-unknown-flag",

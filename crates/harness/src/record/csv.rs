@@ -55,6 +55,13 @@ impl CsvRecorder {
     pub fn final_path(&self) -> &Path {
         &self.final_path
     }
+
+    /// Abandon a recorder whose run never started (e.g. another output could not be
+    /// created): closes and removes `PATH.partial`, so nothing is left behind.
+    pub fn discard(mut self) -> std::io::Result<()> {
+        drop(self.out.take());
+        std::fs::remove_file(&self.partial_path)
+    }
 }
 
 impl Recorder for CsvRecorder {
