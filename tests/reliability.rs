@@ -982,6 +982,54 @@ fn interrupted_by(signal: &str, code: i32) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `arns compare` interrupted during its first (aRNS) run: exit 130, that run's CSV kept as
+/// `.incomplete`, the baseline not started, no report written.
+#[test]
+fn sigint_stops_compare_with_exit_130_and_no_report() {
+    let dir = common::scratch("reliability-compare-sigint");
+    let mut v = press();
+    v["duration_s"] = 1e5.into();
+    std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
+    let child = common::arns()
+        .args(["compare", "long.json", "--out", "cmp"])
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn arns");
+    let start = Instant::now();
+    while std::fs::metadata(dir.join("cmp/arns.csv.partial")).map_or(0, |m| m.len()) < 100_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "compare never started writing"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let k = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let o = child.wait_with_output().unwrap();
+    assert_no_panic(&o);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("arns: interrupted at t ="),
+        "{}",
+        stderr(&o)
+    );
+    let rows = csv_rows(&dir.join("cmp/arns.csv.incomplete"));
+    assert!(rows.len() > 1000, "{} rows", rows.len());
+    let left: BTreeSet<String> = listing(&dir.join("cmp"));
+    assert_eq!(
+        left,
+        BTreeSet::from(["arns.csv.incomplete".to_owned()]),
+        "only the interrupted trace is left"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn sigint_stops_at_a_step_boundary_with_exit_130() {
     interrupted_by("INT", 130);

@@ -309,13 +309,17 @@ fn table(rows: &[Metrics]) -> String {
 }
 
 /// Run one prepared scenario into `csv`; returns its status name and the CSV's final path.
-fn run_one(prep: &Prepared, csv: &Path) -> Result<(Status, PathBuf), Failure> {
+fn run_one(
+    prep: &Prepared,
+    csv: &Path,
+    opts: &RunOptions<'_>,
+) -> Result<(Status, PathBuf), Failure> {
     let mut rec = CsvRecorder::create(csv, prep.n_joints())
         .with_context(|| format!("{}", csv.display()))
         .map_err(bad_input)?;
     let summary = {
         let mut sinks: [&mut dyn Recorder; 1] = [&mut rec];
-        run::run(prep, &mut sinks, &RunOptions::default())
+        run::run(prep, &mut sinks, opts)
             .with_context(|| format!("writing {}", csv.display()))
             .map_err(runtime)?
     };
@@ -353,13 +357,26 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         .map_err(bad_input)?;
     crate::check_writable(&out.join("compare.json"), "--out")?;
 
+    // SIGINT/SIGTERM stop the running simulation at a step boundary (its CSV is kept as
+    // `.incomplete`); the other is not started and no report is written.
+    let signal = crate::commands::interrupt_flag()?;
+    let opts = RunOptions {
+        interrupt: Some(&signal),
+    };
     let mut rows = Vec::new();
     let mut all_ok = true;
     for (label, prep, reaction) in [
         ("arns", &prep_arns, None),
         ("baseline", &prep_base, Some(baseline_cfg.reaction)),
     ] {
-        let (status, csv) = run_one(prep, &out.join(format!("{label}.csv")))?;
+        let (status, csv) = run_one(prep, &out.join(format!("{label}.csv")), &opts)?;
+        if let Status::Interrupted { t, signal } = &status {
+            eprintln!(
+                "{label}: interrupted at t = {t:.4} s; trace kept as {}, no comparison written",
+                csv.display()
+            );
+            return Ok(128 + *signal as u8);
+        }
         all_ok &= status == Status::Completed;
         if let Status::Diverged { t, reason } = &status {
             eprintln!("{label}: diverged at t = {t:.4} s: {reason}");
