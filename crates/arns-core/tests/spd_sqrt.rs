@@ -82,19 +82,26 @@ proptest! {
         dt.set_mass(&m).unwrap();
         let mut tau = vec![0.0; n];
         dt.torque(&kd, zeta, qdot, &mut tau);
-        let a = dt.mass_sqrt();
+        // Independent reference: D of Eq. (15) from nalgebra's √M.
+        let a = reference_sqrt(&m);
         let (mut d, mut w) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
         let fallback = damping_matrix(&a, &kd, zeta, &mut d, &mut w);
+        // (A borderline Cholesky test may decide differently on the two roots: skip those.)
+        prop_assume!(dt.fallbacks() == u64::from(fallback && !uniform));
         let want = &d * DVector::from_column_slice(qdot);
         let scale = max_abs(&d) * qdot.iter().fold(0.0_f64, |x, v| x.max(v.abs()));
         for i in 0..n {
-            if uniform {
-                prop_assert!((tau[i] - want[i]).abs() <= 1e-13 * scale.max(1e-300), "{} vs {}", tau[i], want[i]);
-            } else {
-                prop_assert_eq!(tau[i], want[i]);
+            prop_assert!((tau[i] - want[i]).abs() <= 1e-11 * scale.max(1e-300), "{} vs {}", tau[i], want[i]);
+        }
+        // The non-uniform path is exactly D q̇ with D from damping_matrix on our own √M.
+        if !uniform {
+            let (mut d2, mut w2) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+            damping_matrix(&dt.mass_sqrt(), &kd, zeta, &mut d2, &mut w2);
+            let want2 = &d2 * DVector::from_column_slice(qdot);
+            for i in 0..n {
+                prop_assert_eq!(tau[i], want2[i]);
             }
         }
-        prop_assert_eq!(dt.fallbacks(), u64::from(fallback && !uniform));
     }
 }
 
@@ -226,4 +233,72 @@ fn padded_capacities_are_invisible() {
     // Beyond the largest kernel every M is rejected (ArnsConfig::validate refuses n > 64).
     let mut s = SpdSqrt::new(65);
     assert!(s.compute(&DMatrix::identity(65, 65)).is_err());
+}
+
+/// M = Q diag(λ) Qᵀ, Q orthogonal from a seeded random matrix, λ from 1 to `kappa`.
+fn conditioned(n: usize, kappa: f64, seed: &mut u64) -> DMatrix<f64> {
+    let mut rnd = || {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let q = DMatrix::from_fn(n, n, |_, _| rnd()).qr().q();
+    let l = DVector::from_fn(n, |i, _| kappa.powf(i as f64 / (n - 1) as f64));
+    let m = &q * DMatrix::from_diagonal(&l) * q.transpose();
+    (&m + m.transpose()) * 0.5
+}
+
+/// Valid but very ill-conditioned mass matrices (κ up to 5e13, beyond what Newton's refresh
+/// test tolerates from κ ≈ 1e12 on) are still accepted, through the full diagonalisation,
+/// and square back.
+#[test]
+fn ill_conditioned_mass_matrices_are_accepted() {
+    let n = 7;
+    let mut seed = 12345;
+    for kappa in [1e4, 1e8, 1e11, 1e12, 1e13, 5e13] {
+        let mut full = 0;
+        for k in 0..100 {
+            let m = conditioned(n, kappa, &mut seed);
+            let mut s = SpdSqrt::new(n);
+            s.compute(&m)
+                .unwrap_or_else(|_| panic!("κ {kappa:e}, matrix {k}: rejected"));
+            full += s.stats().full_diagonalisations;
+            let a = s.to_matrix();
+            let e_sq = max_abs(&(&a * &a - &m)) / max_abs(&m);
+            assert!(e_sq < 1e-12, "κ {kappa:e}, matrix {k}: A² − M {e_sq:e}");
+            assert!(max_abs(&(&a - a.transpose())) == 0.0);
+            let eig = a.clone().symmetric_eigen();
+            assert!(eig.eigenvalues.min() > 0.0, "κ {kappa:e}: A not PD");
+        }
+        if kappa >= 1e13 {
+            assert!(full > 0, "κ {kappa:e}: the fallback was not exercised");
+        }
+        if kappa <= 1e8 {
+            assert_eq!(full, 0, "κ {kappa:e}: needless full diagonalisations");
+        }
+    }
+}
+
+/// After a rejected M the square root reads NaN (not a stale or half-computed one), also
+/// before any compute, until the next success.
+#[test]
+fn after_a_rejection_the_root_is_nan_until_the_next_success() {
+    let good = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+    let mut s = SpdSqrt::new(3);
+    let mut y = [0.0; 3];
+    s.apply(&[1.0, 2.0, 3.0], &mut y);
+    assert!(y.iter().all(|v| v.is_nan()), "before any compute: {y:?}");
+    assert!(s.sqrt().iter().all(|v| v.is_nan()));
+    s.compute(&good).unwrap();
+    s.apply(&[1.0, 2.0, 3.0], &mut y);
+    assert!(y.iter().all(|v| v.is_finite()));
+    let hidden = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+    assert!(s.compute(&hidden).is_err());
+    s.apply(&[1.0, 2.0, 3.0], &mut y);
+    assert!(y.iter().all(|v| v.is_nan()), "after a rejection: {y:?}");
+    assert!(s.to_matrix().iter().all(|v| v.is_nan()));
+    s.compute(&good).unwrap();
+    let (e_ref, e_sq, _) = errors(&s, &good);
+    assert!(e_ref < 1e-14 && e_sq < 1e-14, "{e_ref:e} {e_sq:e}");
 }

@@ -18,7 +18,7 @@
 //! panics otherwise, also in its smoke run under `cargo test --all-targets`.
 //!
 //! Run: `cargo bench -p arns-harness --bench loop` (without `--bench` in its arguments, as
-//! under `cargo test --all-targets`, it only does a 0.3 s smoke run).
+//! under `cargo test --all-targets`, it only does a 2.5 s smoke run).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
@@ -70,8 +70,10 @@ const EMPTY: Catalog = Catalog {
 };
 
 /// `cargo bench` passes `--bench`; `cargo test --all-targets` (scripts/test.sh) runs this
-/// binary without it: then only a short smoke run (0.3 s simulated, one pair) is done, so the
-/// test suite neither spends the bench's time nor depends on timings.
+/// binary without it: then only a short smoke run (2.5 s simulated, one pair) is done, so the
+/// test suite neither spends the bench's time nor depends on timings. 2.5 s include the
+/// scripted move (0.2 s), the first press (1.5 s), contact and the I → II transition (2.25 s),
+/// so the allocation check sees every kind of event step.
 fn smoke_mode() -> bool {
     !std::env::args().any(|a| a == "--bench")
 }
@@ -96,7 +98,7 @@ fn prepared() -> Prepared {
         loaded.scenario.duration_s = s;
     }
     if smoke_mode() {
-        loaded.scenario.duration_s = loaded.scenario.duration_s.min(0.3);
+        loaded.scenario.duration_s = loaded.scenario.duration_s.min(2.5);
     }
     Prepared::new(&EMPTY, loaded).expect("prepare finger-press")
 }
@@ -295,8 +297,8 @@ fn main() {
         "  allocating ordinary steps (step, allocations): {:?}",
         probe.allocating_steps
     );
-    // A regression check, also in the smoke run under `cargo test --all-targets` (whose 0.3 s
-    // include the scripted move at step 200 and contact events): no step allocates.
+    // A regression check, also in the smoke run under `cargo test --all-targets` (see
+    // `smoke_mode`): no step allocates, event steps included.
     assert!(
         probe.allocs_in_steps == 0 && probe.allocs_in_event_steps == 0,
         "the per-step path allocated: {} in ordinary steps {:?}, {} in event steps",

@@ -487,7 +487,10 @@ impl Data {
     /// [`Data::gravity_torque`] normalizes them once more, which (`mju_normalize4` always
     /// divides by the norm) can move them by an ulp; the two then agree to rounding only.
     /// Checked by `crates/mujoco/tests/physics.rs` and over the finger-press scenario by
-    /// `crates/harness/benches/loop.rs`.
+    /// `crates/harness/benches/loop.rs`. Bit-identity assumes a libmujoco built without
+    /// floating-point contraction, as Debian's amd64 package is (x86-64 baseline, no FMA); a
+    /// build that fuses `a*b + c*d` into FMAs (e.g. GCC's default on arm64) agrees to rounding
+    /// only, and those two checks would then report it.
     ///
     /// **Precondition:** valid only right after [`Data::step1`] or [`Data::forward`] on the
     /// current `qpos` and mocap poses, before anything changes them (a later `qpos` write is

@@ -19,14 +19,20 @@
 //! 2. **Refresh.** When ‖X‖_F > [`REFRESH`] · d_min (W too far from diagonal: the contraction
 //!    factor of step 1 is ≈ ‖X‖ / d_min), or Newton does not converge in [`MAX_NEWTON`]
 //!    iterations, V is refreshed: cyclic Jacobi on W, warm-started from V, down to
-//!    off-diagonals ≤ [`JACOBI_SKIP`] relative (Newton does the rest), then V is
-//!    re-orthonormalised (modified Gram–Schmidt, so rounding does not accumulate over a long
-//!    run) and W recomputed. The first call starts from V = I.
+//!    off-diagonals ≤ [`JACOBI_SKIP`] relative (Newton does the rest); every 16th refresh V
+//!    is re-orthonormalised (modified Gram–Schmidt, so rounding does not accumulate over a
+//!    long run) and W recomputed. The first call starts from V = I.
+//! 3. **Full diagonalisation.** If Newton still fails after a refresh (only for κ(M) ≳ 1e12,
+//!    where the rounding left in W's off-diagonals, ≈ n ε λ_max, is no longer small beside
+//!    d_min), Jacobi continues to 1e-17 relative and T = diag(√W_ii): the earlier
+//!    implementation, counted in [`SqrtStats::full_diagonalisations`].
 //!
 //! Positive definiteness: T = D + X with ‖X‖_F < 10⁻³ d_min, so λ_min(T) ≥ d_min − ‖X‖₂ > 0
 //! (Weyl); T is the unique SPD root of W. M is rejected ([`NotSpd`]) when, after a refresh,
-//! a diagonal entry of W (≈ an eigenvalue) is not finite or ≤ 10⁻¹⁴ of the largest, as the
-//! earlier full-Jacobi implementation did.
+//! a diagonal entry of W (≈ an eigenvalue) is not finite or ≤ 10⁻¹⁴ of the largest (as the
+//! earlier full-Jacobi implementation did), or Jacobi does not converge in 60 sweeps. After
+//! a rejection, [`SpdSqrt::apply`] and [`SpdSqrt::sqrt`] give NaN until the next success, and
+//! the next M starts from V = I.
 //!
 //! # Storage
 //! The kernels work on fixed-size column arrays `[[f64; C]; C]` (no bounds checks, loops of
@@ -36,7 +42,8 @@
 //! first n entries only. More than 64 joints are rejected ([`NotSpd`]).
 //!
 //! The result is deterministic (same inputs in the same order → same bits) but depends on the
-//! history through V; it agrees with a fresh eigen-decomposition to ≈ 10⁻¹⁴ relative (tested).
+//! history through V. Tested (`tests/spd_sqrt.rs`): along moving trajectories it agrees with
+//! nalgebra's eigen-decomposition to < 1e-11 relative and ‖A² − M‖ < 1e-12 ‖M‖.
 
 use nalgebra::DMatrix;
 
@@ -45,7 +52,8 @@ use super::NotSpd;
 /// Refresh the basis when the first Newton correction exceeds this fraction of d_min.
 pub const REFRESH: f64 = 1e-3;
 /// Newton stops when the largest correction (or the predicted next one) is at most
-/// `TOL · d_max` (≈ 45 ulp of d_max: above the rounding floor of W − T², ≈ n ε κ(T) d_max).
+/// `TOL · d_max` (≈ 45 ulp of d_max). The rounding floor of a correction is ≈ ε d_i (W − T² in
+/// a near-eigenbasis rounds at ≈ ε d_i d_j, divided by d_i + d_j), well below.
 pub const TOL: f64 = 1e-14;
 /// Newton iterations before a refresh is forced (convergence is linear with factor
 /// ≈ ‖X‖/d_min ≤ 10⁻³, so 5 suffice from the refresh threshold).
@@ -56,6 +64,8 @@ pub const JACOBI_SKIP: f64 = 1e-8;
 pub const MAX_N: usize = 64;
 /// Re-orthonormalise V on every ORTHO_EVERY-th refresh (and the first).
 const ORTHO_EVERY: u64 = 16;
+/// The fallback full diagonalisation's Jacobi threshold (below rounding).
+const FULL_JACOBI_SKIP: f64 = 1e-17;
 /// Smallest accepted eigenvalue ratio λ_min / λ_max.
 const MIN_EIG_RATIO: f64 = 1e-14;
 
@@ -68,6 +78,9 @@ pub struct SqrtStats {
     pub refreshes: u64,
     /// Newton refinement iterations beyond the first step.
     pub newton_iterations: u64,
+    /// Solves that needed a full diagonalisation (Newton could not converge after a refresh:
+    /// κ(M) ≳ 1e12).
+    pub full_diagonalisations: u64,
 }
 
 /// Allocation-free SPD square root, see the module docs.
@@ -196,7 +209,8 @@ impl SpdSqrt {
         Ok(())
     }
 
-    /// out = A x (A = √M of the last successful [`SpdSqrt::compute`]).
+    /// out = A x (A = √M of the last [`SpdSqrt::compute`]; all NaN when that failed or none
+    /// was made).
     ///
     /// # Panics
     /// If `x` or `out` does not have n entries (a programming error).
@@ -206,13 +220,20 @@ impl SpdSqrt {
             x.len() == n && out.len() == n,
             "SpdSqrt::apply: length ≠ {n}"
         );
+        if !self.valid {
+            out.fill(f64::NAN);
+            return;
+        }
         with_kernel!(&self.core, k => k.apply(x, out), out.fill(f64::NAN));
     }
 
-    /// A = √M of the last successful [`SpdSqrt::compute`], formed on first use (no
-    /// allocation).
+    /// A = √M of the last [`SpdSqrt::compute`] (all NaN when that failed or none was made),
+    /// formed on first use (no allocation).
     pub fn sqrt(&mut self) -> &DMatrix<f64> {
-        if !self.a_formed {
+        if !self.valid {
+            self.a.fill(f64::NAN);
+            self.a_formed = false;
+        } else if !self.a_formed {
             let a = &mut self.a;
             with_kernel!(&mut self.core, k => k.form(a), a.fill(f64::NAN));
             self.a_formed = true;
@@ -332,7 +353,7 @@ impl<const C: usize> Kernel<C> {
         // Refresh the basis.
         self.have_basis = false;
         stats.refreshes += 1;
-        self.jacobi()?;
+        self.jacobi_to(JACOBI_SKIP)?;
         // The rotated W is Vᵀ M V for the rotated V up to rounding; every ORTHO_EVERY-th
         // refresh V is re-orthonormalised (rounding in V accumulates over refreshes otherwise)
         // and W recomputed from it.
@@ -349,11 +370,25 @@ impl<const C: usize> Kernel<C> {
         }
         self.have_basis = true;
         if self.newton(stats) {
-            Ok(())
-        } else {
-            self.have_basis = false;
-            Err(NotSpd)
+            return Ok(());
         }
+        // Very ill-conditioned M (κ ≳ 1e12): the rounding left in W's off-diagonals is too
+        // large relative to d_min for Newton. Diagonalise fully instead (the earlier
+        // implementation): Jacobi down to 1e-17 relative, T = diag(√W_ii).
+        self.have_basis = false;
+        self.jacobi_to(FULL_JACOBI_SKIP)?;
+        let wmax = (0..n).fold(0.0_f64, |x, i| x.max(self.w[i][i]));
+        self.t = identity();
+        for i in 0..n {
+            let l = self.w[i][i];
+            if !l.is_finite() || l <= MIN_EIG_RATIO * wmax {
+                return Err(NotSpd);
+            }
+            self.t[i][i] = l.sqrt();
+        }
+        stats.full_diagonalisations += 1;
+        self.have_basis = true;
+        Ok(())
     }
 
     /// W = Vᵀ Msym V.
@@ -435,7 +470,10 @@ impl<const C: usize> Kernel<C> {
                     let x = self.t[j][i] + c;
                     self.t[j][i] = x;
                     self.t[i][j] = x;
-                    cmax = cmax.max(c.abs());
+                    // (A NaN correction must not be dropped by f64::max.)
+                    if !(c.abs() <= cmax) {
+                        cmax = c.abs();
+                    }
                 }
             }
             // Linear convergence: the next correction is ≈ cmax · (cmax / prev). Stop when the
@@ -452,9 +490,9 @@ impl<const C: usize> Kernel<C> {
     }
 
     /// Cyclic Jacobi on W (nearly diagonal afterwards), accumulating the rotations into V.
-    /// Pairs with |W_pq| ≤ JACOBI_SKIP · √|W_pp W_qq| are left alone; stops after a sweep
-    /// without rotations.
-    fn jacobi(&mut self) -> Result<(), NotSpd> {
+    /// Pairs with |W_pq| ≤ `skip` · √|W_pp W_qq| are left alone; stops after a sweep without
+    /// rotations (at most 60 sweeps, else NotSpd).
+    fn jacobi_to(&mut self, skip: f64) -> Result<(), NotSpd> {
         let n = self.n();
         let (a, v) = (&mut self.w, &mut self.v);
         for _sweep in 0..60 {
@@ -463,7 +501,7 @@ impl<const C: usize> Kernel<C> {
                 for q in (p + 1)..n {
                     let apq = a[q][p];
                     let (app, aqq) = (a[p][p], a[q][q]);
-                    if apq.abs() <= 1e-300 || apq.abs() <= JACOBI_SKIP * (app * aqq).abs().sqrt() {
+                    if apq.abs() <= 1e-300 || apq.abs() <= skip * (app * aqq).abs().sqrt() {
                         continue;
                     }
                     if !apq.is_finite() {
