@@ -115,7 +115,7 @@ fn arb_value() -> impl Strategy<Value = Value> {
         Just(6),
         Just(65536)
     ]
-    .prop_map(|v| Value::from(v));
+    .prop_map(Value::from);
     let string = prop_oneof![
         Just("NaN".to_owned()),
         Just("inf".to_owned()),
@@ -563,16 +563,16 @@ fn fuzz_nervous(name: &str, n_cases: u32) {
                 Err(_) => return Err(TestCaseError::fail(format!("step {k} panicked on {s:?}"))),
             };
             prop_assert_eq!(out.tau.len(), n);
-            for j in 0..n {
+            for (j, &limit) in limits.iter().enumerate().take(n) {
                 let t = out.tau[j];
                 prop_assert!(t.is_finite(), "step {}: tau[{}] = {} on {:?}", k, j, t, s);
                 prop_assert!(
-                    t.abs() <= limits[j] * (1.0 + 1e-12),
+                    t.abs() <= limit * (1.0 + 1e-12),
                     "step {}: |tau[{}]| = {} > limit {}",
                     k,
                     j,
                     t.abs(),
-                    limits[j]
+                    limit
                 );
             }
             let inputs_ok = s.wrong_len == 0

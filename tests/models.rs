@@ -111,7 +111,7 @@ fn lwr4plus_joints_limits_and_actuators_match_the_notes_table() {
             i + 1
         );
     }
-    for i in 0..7 {
+    for (i, want) in AXES.iter().enumerate() {
         let j = m
             .name_to_id(ObjType::Joint, &format!("joint{}", i + 1))
             .unwrap();
@@ -121,7 +121,7 @@ fn lwr4plus_joints_limits_and_actuators_match_the_notes_table() {
         let axis = joint_axis_world(&d, b, m.jnt_axis(j));
         for k in 0..3 {
             assert!(
-                (axis[k] - AXES[i][k]).abs() < 1e-9,
+                (axis[k] - want[k]).abs() < 1e-9,
                 "joint{} axis {axis:?}",
                 i + 1
             );
@@ -195,12 +195,12 @@ fn hold_drift(m: &Arc<Model>, key: Option<usize>, kp: f64, kd: f64, ndof: usize)
         d.gravity_torque(&mut scratch, &mut tau_g).unwrap();
         let (q, qd) = (d.qpos()[..ndof].to_vec(), d.qvel()[..ndof].to_vec());
         let ctrl = d.ctrl_mut();
-        for i in 0..ndof {
-            ctrl[i] = kp * (target[i] - q[i]) - kd * qd[i] + tau_g[i];
+        for (i, c) in ctrl.iter_mut().enumerate().take(ndof) {
+            *c = kp * (target[i] - q[i]) - kd * qd[i] + tau_g[i];
         }
         d.step().unwrap();
-        for i in 0..ndof {
-            worst = worst.max((d.qpos()[i] - target[i]).abs());
+        for (qi, ti) in d.qpos()[..ndof].iter().zip(&target) {
+            worst = worst.max((qi - ti).abs());
         }
     }
     for w in [

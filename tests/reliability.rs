@@ -904,7 +904,7 @@ fn divergence_stops_with_exit_1_and_counts_mujoco_warnings() {
         assert!(out.contains(&format!("MuJoCo warning {warning}")), "{out}");
         let steps = summary["steps"].as_u64().unwrap();
         assert!(
-            steps >= 1 && steps < 200,
+            (1..200).contains(&steps),
             "{file}: stopped early, trace up to there: {steps}"
         );
         assert_incomplete_traces(&dir, &summary);

@@ -471,7 +471,7 @@ impl<const C: usize> Kernel<C> {
                     self.t[j][i] = x;
                     self.t[i][j] = x;
                     // (A NaN correction must not be dropped by f64::max.)
-                    if !(c.abs() <= cmax) {
+                    if c.is_nan() || c.abs() > cmax {
                         cmax = c.abs();
                     }
                 }
