@@ -139,3 +139,56 @@ fn wrong_lengths_are_a_fault_not_a_panic() {
     ));
     assert_eq!(o.tau.as_slice(), &[1.0, 2.0]);
 }
+
+/// An indefinite or asymmetric mass matrix is reported as `Fault::MassNotSpd` in every class:
+/// in I–III through √M, in the latched class IV (whose passive law uses no M) through the
+/// cheaper SPD check; a valid M gives no fault in either.
+#[test]
+fn invalid_mass_is_reported_in_every_class() {
+    let jc = DMatrix::from_fn(3, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+    let good = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
+    let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+    let asymmetric = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.4, 1.0]);
+    let step = |a: &mut Nervous, depth: f64, m: &DMatrix<f64>| {
+        a.step(
+            &Stimulus {
+                depth_m: depth,
+                object_radius_m: 0.1,
+                t_ac_counts: 0.0,
+                u_c: Vector3::z(),
+                contact_jacobian: &jc,
+                in_contact: depth > 0.0,
+            },
+            &RobotState {
+                q: &[0.0, 0.0],
+                qdot: &[0.1, -0.2],
+                mass: m,
+                gravity_torque: &[1.0, 2.0],
+            },
+        )
+        .clone()
+    };
+    for bad in [&indefinite, &asymmetric] {
+        // Class I, no contact.
+        let mut a = Nervous::new(&ArnsConfig::default(), 2, &[0.0, 0.0], 1e-3).unwrap();
+        assert!(step(&mut a, 0.0, &good).fault.is_none());
+        let o = step(&mut a, 0.0, bad);
+        assert_eq!(
+            o.fault,
+            Some(arns_core::Fault::MassNotSpd),
+            "class I: {o:?}"
+        );
+        // Class IV (δ = 5 mm), then the same while latched.
+        let mut a = Nervous::new(&ArnsConfig::default(), 2, &[0.0, 0.0], 1e-3).unwrap();
+        let o = step(&mut a, 0.005, &good);
+        assert_eq!((o.pain, o.fault.clone()), (PainClass::IV, None));
+        let o = step(&mut a, 0.0, bad);
+        assert_eq!(o.pain, PainClass::IV);
+        assert_eq!(
+            o.fault,
+            Some(arns_core::Fault::MassNotSpd),
+            "class IV: {o:?}"
+        );
+        assert!(step(&mut a, 0.0, &good).fault.is_none());
+    }
+}

@@ -147,6 +147,20 @@ impl DampingTorque {
         self.sqrt.compute(mass)
     }
 
+    /// Checks that `mass` is a valid SPD matrix (the checks of [`SpdSqrt::compute`], then a
+    /// Cholesky factorisation) without computing √M: for steps that need no damping law.
+    pub fn check_mass(&mut self, mass: &DMatrix<f64>) -> Result<(), NotSpd> {
+        if mass.nrows() != self.chol.nrows() {
+            return Err(NotSpd);
+        }
+        spd_sqrt::validate(mass)?;
+        if cholesky_ok(mass, &mut self.chol) {
+            Ok(())
+        } else {
+            Err(NotSpd)
+        }
+    }
+
     /// out = D(q) q̇ for the M of the last successful [`DampingTorque::set_mass`], stiffness
     /// diagonal `k_d` (≥ 0) and damping ratio `zeta`. `k_d`, `qdot` and `out` have n entries.
     pub fn torque(&mut self, k_d: &DVector<f64>, zeta: f64, qdot: &[f64], out: &mut [f64]) {
@@ -374,9 +388,10 @@ impl PainController {
             && self.tau_p.iter().all(|v| *v == 0.0)
     }
 
-    /// Checks (and caches the square root of) the mass matrix.
+    /// Checks that the mass matrix is SPD without computing √M (class IV: the passive law
+    /// uses no M, but an invalid M is still reported).
     pub fn check_mass(&mut self, mass: &DMatrix<f64>) -> Result<(), NotSpd> {
-        self.damping.set_mass(mass)
+        self.damping.check_mass(mass)
     }
 
     /// Back to the task at rest (human reset).

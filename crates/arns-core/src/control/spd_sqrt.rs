@@ -185,22 +185,7 @@ impl SpdSqrt {
         }
         self.valid = false;
         self.a_formed = false;
-        let mut max_abs = 0.0_f64;
-        let mut finite = true;
-        for v in ms {
-            finite &= v.is_finite();
-            max_abs = max_abs.max(v.abs());
-        }
-        if !finite || max_abs == 0.0 {
-            return Err(NotSpd);
-        }
-        for j in 0..n {
-            for i in 0..j {
-                if (ms[j * n + i] - ms[i * n + j]).abs() > 1e-9 * max_abs {
-                    return Err(NotSpd);
-                }
-            }
-        }
+        validate(m)?;
         self.stats.solves += 1;
         let stats = &mut self.stats;
         with_kernel!(&mut self.core, k => k.solve(ms, stats)?, return Err(NotSpd));
@@ -246,6 +231,33 @@ impl SpdSqrt {
         let mut c = self.clone();
         c.sqrt().clone()
     }
+}
+
+/// The input checks of [`SpdSqrt::compute`]: square, finite, not all zero, symmetric to 1e-9
+/// of the largest entry.
+pub fn validate(m: &DMatrix<f64>) -> Result<(), NotSpd> {
+    let n = m.nrows();
+    if m.ncols() != n {
+        return Err(NotSpd);
+    }
+    let ms = m.as_slice();
+    let mut max_abs = 0.0_f64;
+    let mut finite = true;
+    for v in ms {
+        finite &= v.is_finite();
+        max_abs = max_abs.max(v.abs());
+    }
+    if !finite || max_abs == 0.0 {
+        return Err(NotSpd);
+    }
+    for j in 0..n {
+        for i in 0..j {
+            if (ms[j * n + i] - ms[i * n + j]).abs() > 1e-9 * max_abs {
+                return Err(NotSpd);
+            }
+        }
+    }
+    Ok(())
 }
 
 type Cols<const C: usize> = [[f64; C]; C];
