@@ -15,7 +15,8 @@ It is not the aRNS (no spiking state machine, classes or adaptation): it is the 
 a Python user of MuJoCo would do for the same sensing and control, so it is a lower bound on
 a Python implementation's cost.
 
-Usage: python3 benches/peer.py [--reps N]   (creates /tmp/arns-peer-venv on first use)
+Usage: python3 benches/peer.py [--reps N]   (creates /tmp/arns-peer-venv on first use; needs
+Debian's python3-venv)
 Prints the wall time, us/step and the real-time factor (simulated s / wall s).
 """
 import json
@@ -33,9 +34,23 @@ def ensure_venv():
     py = os.path.join(VENV, "bin", "python")
     if os.path.realpath(sys.prefix) == os.path.realpath(VENV):
         return
-    if not os.path.exists(py):
-        subprocess.check_call([sys.executable, "-m", "venv", VENV])
-        subprocess.check_call([py, "-m", "pip", "install", "-q", "mujoco", "numpy"])
+    ready = os.path.exists(py) and subprocess.call(
+        [py, "-c", "import mujoco, numpy"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    ) == 0
+    if not ready:
+        # (Re)create: a half-made venv from an interrupted first run is replaced.
+        if subprocess.call([sys.executable, "-m", "venv", "--clear", VENV]) != 0:
+            sys.exit(
+                f"benches/peer.py: cannot create a virtual environment at {VENV} "
+                "(on Debian: apt-get install -y python3-venv)"
+            )
+        if subprocess.call([py, "-m", "pip", "install", "-q", "mujoco", "numpy"]) != 0:
+            sys.exit(
+                "benches/peer.py: pip could not install mujoco and numpy from PyPI "
+                f"into {VENV} (network or index problem; see pip's message above)"
+            )
     os.execv(py, [py] + sys.argv)
 
 
