@@ -11,7 +11,7 @@ use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use harness::catalog::Catalog;
 use harness::record::csv::CsvRecorder;
-use harness::record::Recorder;
+use harness::record::{pain_class_label, Recorder};
 use harness::run::{self, Prepared, RunOptions, Status, Summary};
 
 mod commands;
@@ -303,16 +303,6 @@ fn run_command(
     })
 }
 
-fn roman(c: u8) -> &'static str {
-    match c {
-        1 => "I",
-        2 => "II",
-        3 => "III",
-        4 => "IV",
-        _ => "?",
-    }
-}
-
 fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: Option<&Path>) {
     println!(
         "scenario {}: {} steps of {} s ({} s simulated)",
@@ -326,7 +316,9 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
     }
     for t in &s.transitions {
         let (name, from, to) = match t.channel {
-            harness::record::Channel::Mechanical => ("pain", roman(t.from), roman(t.to)),
+            harness::record::Channel::Mechanical => {
+                ("pain", pain_class_label(t.from), pain_class_label(t.to))
+            }
             harness::record::Channel::Thermal => (
                 "thermal",
                 if t.from == 1 { "normal" } else { "hot" },
@@ -343,7 +335,7 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
     );
     println!(
         "  final class: pain {}, thermal {}",
-        roman(s.final_pain_class),
+        pain_class_label(s.final_pain_class),
         if s.final_thermal_class == 1 {
             "normal"
         } else {

@@ -16,12 +16,12 @@ use anyhow::Context as _;
 use harness::baseline::{BaselineConfig, Reaction};
 use harness::catalog::Loaded;
 use harness::record::csv::CsvRecorder;
-use harness::record::Recorder;
+use harness::record::{pain_class_label, Recorder};
 use harness::run::{self, Prepared, RunOptions, Status};
 use harness::scenario::ControllerKind;
 use serde::Serialize;
 
-use super::{bad_input, runtime, Failure};
+use super::{bad_input, dir_name, runtime, Failure};
 use crate::CATALOG;
 
 /// Position tolerance of "returned to the task": 0.1° per joint, rad.
@@ -142,16 +142,6 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
     Ok(tr)
 }
 
-fn roman(c: u8) -> &'static str {
-    match c {
-        1 => "I",
-        2 => "II",
-        3 => "III",
-        4 => "IV",
-        _ => "?",
-    }
-}
-
 impl Metrics {
     /// The table row of one CSV trace (`baseline`: the reaction of the baseline run, None for
     /// the aRNS), with control step `dt_s`.
@@ -192,7 +182,7 @@ impl Metrics {
         let max_pain_class = tr.pain.iter().copied().max().unwrap_or(1);
         let final_state = match (baseline, rows) {
             (_, 0) => "empty".to_owned(),
-            (None, _) => format!("pain {}", roman(tr.pain[rows - 1])),
+            (None, _) => format!("pain {}", pain_class_label(tr.pain[rows - 1])),
             (Some(reaction), _) => {
                 let last = &tr.qd[rows - 1];
                 if last.as_slice() == q_task {
@@ -260,27 +250,6 @@ const DEFINITIONS: Definitions = Definitions {
         (reaction retract)",
 };
 
-fn dir_name(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-fn status_name(s: &Status) -> &'static str {
-    match s {
-        Status::Completed => "completed",
-        Status::Diverged { .. } => "diverged",
-        Status::Failed { .. } => "failed",
-        Status::Interrupted { .. } => "interrupted",
-    }
-}
-
 fn opt(v: Option<f64>, prec: usize) -> String {
     v.map_or_else(|| "—".to_owned(), |x| format!("{x:.prec$}"))
 }
@@ -302,7 +271,7 @@ fn table(rows: &[Metrics]) -> String {
             r.time_in_contact_s,
             opt(r.time_to_return_s, 3),
             r.final_state,
-            roman(r.max_pain_class),
+            pain_class_label(r.max_pain_class),
         );
     }
     s
@@ -383,9 +352,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         } else if let Status::Failed { t, message } = &status {
             eprintln!("{label}: failed at t = {t:.4} s: {message}");
         }
-        rows.push(
-            Metrics::from_csv(label, &csv, dt, reaction, status_name(&status)).map_err(runtime)?,
-        );
+        rows.push(Metrics::from_csv(label, &csv, dt, reaction, status.kind()).map_err(runtime)?);
     }
 
     let report = Report {

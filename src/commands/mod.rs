@@ -48,3 +48,16 @@ pub fn interrupt_flag() -> Result<std::sync::Arc<std::sync::atomic::AtomicUsize>
     }
     Ok(signal)
 }
+
+/// A scenario name as a directory name: anything but `[A-Za-z0-9._-]` becomes `_`.
+pub fn dir_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -10,8 +10,9 @@ use std::path::PathBuf;
 use harness::sweep::{self, Axis, Plan, Shard, SweepOptions, VariantEntry, VariantStatus};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use super::{bad_input, runtime, Failure};
+use super::{bad_input, dir_name, runtime, Failure};
 use crate::CATALOG;
+use harness::record::pain_class_label;
 
 /// Arguments of `arns sweep`.
 #[derive(Debug, clap::Args)]
@@ -44,29 +45,6 @@ pub struct Args {
     pub shard: Option<String>,
 }
 
-/// A scenario name as a directory name: anything but `[A-Za-z0-9._-]` becomes `_`.
-fn dir_name(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-fn roman(c: u8) -> &'static str {
-    match c {
-        1 => "I",
-        2 => "II",
-        3 => "III",
-        4 => "IV",
-        _ => "?",
-    }
-}
-
 fn line(e: &VariantEntry) -> String {
     let mut s = format!("{}  {}", e.name, {
         let set: Vec<String> = e
@@ -80,7 +58,14 @@ fn line(e: &VariantEntry) -> String {
         .transitions
         .iter()
         .filter(|t| t.channel == harness::record::Channel::Mechanical)
-        .map(|t| format!("{}→{} {:.4} s", roman(t.from), roman(t.to), t.t))
+        .map(|t| {
+            format!(
+                "{}→{} {:.4} s",
+                pain_class_label(t.from),
+                pain_class_label(t.to),
+                t.t
+            )
+        })
         .collect();
     if !mech.is_empty() {
         s.push_str(&format!("  [{}]", mech.join(", ")));

@@ -181,7 +181,7 @@ fn invalid_mass_is_reported_in_every_class() {
         // Class IV (δ = 5 mm), then the same while latched.
         let mut a = Nervous::new(&ArnsConfig::default(), 2, &[0.0, 0.0], 1e-3).unwrap();
         let o = step(&mut a, 0.005, &good);
-        assert_eq!((o.pain, o.fault.clone()), (PainClass::IV, None));
+        assert_eq!((o.pain, o.fault), (PainClass::IV, None));
         let o = step(&mut a, 0.0, bad);
         assert_eq!(o.pain, PainClass::IV);
         assert_eq!(

@@ -234,17 +234,8 @@ pub fn implied_joints(cfg: &ArnsConfig) -> usize {
 
 /// Parses and validates configuration JSON (`origin` names the file in messages).
 pub fn parse_config(text: &str, origin: &str) -> Result<ArnsConfig, ReplayError> {
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        config_error(
-            origin,
-            "",
-            format!(
-                "invalid JSON at line {}, column {}: {e}",
-                e.line(),
-                e.column()
-            ),
-        )
-    })?;
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| config_error(origin, "", crate::scenario::json_syntax_message(&e)))?;
     let cfg: ArnsConfig = serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };

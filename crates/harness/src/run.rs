@@ -173,6 +173,18 @@ pub enum Status {
     },
 }
 
+impl Status {
+    /// The serialized `kind` tag: `completed`, `diverged`, `failed` or `interrupted`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Status::Completed => "completed",
+            Status::Diverged { .. } => "diverged",
+            Status::Failed { .. } => "failed",
+            Status::Interrupted { .. } => "interrupted",
+        }
+    }
+}
+
 /// What the run did: the `--summary` JSON.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {

@@ -218,20 +218,20 @@ pub(crate) fn resolve_name(
     })
 }
 
+/// The message for a JSON syntax error: where, then serde_json's text.
+pub fn json_syntax_message(e: &serde_json::Error) -> String {
+    format!(
+        "invalid JSON at line {}, column {}: {e}",
+        e.line(),
+        e.column()
+    )
+}
+
 /// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are
 /// checked here; model-dependent checks happen in [`crate::run::Prepared::new`].
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        ScenarioError::new(
-            origin,
-            "",
-            format!(
-                "invalid JSON at line {}, column {}: {e}",
-                e.line(),
-                e.column()
-            ),
-        )
-    })?;
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| ScenarioError::new(origin, "", json_syntax_message(&e)))?;
     from_value(value, origin)
 }
 

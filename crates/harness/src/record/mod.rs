@@ -83,6 +83,17 @@ pub struct Event {
     pub kind: EventKind,
 }
 
+/// Roman numeral of a pain class number (1 = I … 4 = IV), "?" for anything else.
+pub fn pain_class_label(class: u8) -> &'static str {
+    match class {
+        1 => "I",
+        2 => "II",
+        3 => "III",
+        4 => "IV",
+        _ => "?",
+    }
+}
+
 /// A sink for a run's trace.
 pub trait Recorder {
     /// Called once per control step, in order.

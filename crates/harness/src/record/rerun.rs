@@ -44,7 +44,7 @@ use ::rerun::{
     ViewCoordinates,
 };
 
-use super::{Channel, Event, EventKind, Recorder, StepRecord};
+use super::{pain_class_label, Channel, Event, EventKind, Recorder, StepRecord};
 
 mod from_model;
 mod layout;
@@ -133,13 +133,6 @@ impl From<RecordError> for std::io::Error {
         };
         std::io::Error::new(kind, err)
     }
-}
-
-/// Roman numeral labels of the pain classes (index = class; 0 unused).
-const ROMAN: [&str; 5] = ["0", "I", "II", "III", "IV"];
-
-fn class_label(class: u8) -> &'static str {
-    ROMAN.get(usize::from(class)).copied().unwrap_or("?")
 }
 
 /// FNV-1a, 64 bit: a hash that is stable across Rust versions and platforms.
@@ -280,7 +273,7 @@ impl LaneBuffer {
             self.last = Some(class);
             self.steps.push(step);
             self.times.push(t_s);
-            self.states.push(class_label(class));
+            self.states.push(pain_class_label(class));
         }
     }
 }
@@ -664,7 +657,11 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
                 _ => TextLogLevel::INFO,
             };
             (
-                format!("{name} pain {} → {}", class_label(*from), class_label(*to)),
+                format!(
+                    "{name} pain {} → {}",
+                    pain_class_label(*from),
+                    pain_class_label(*to)
+                ),
                 level,
             )
         }
