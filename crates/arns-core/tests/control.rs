@@ -1,5 +1,7 @@
 //! Controller (Sec. III) through `Nervous`, plus the damping and √M helpers.
 
+mod common;
+
 use arns_core::config::{ArnsConfig, PerJoint};
 use arns_core::control::{damping_matrix, k_tau_from_maxima, SpdSqrt};
 use arns_core::{Channel, Nervous, PainClass, RobotState, Stimulus};
@@ -64,14 +66,7 @@ fn s_zero_gives_plain_impedance_law_on_2dof() {
     let jc = DMatrix::zeros(3, 2);
     let out = a
         .step(
-            &Stimulus {
-                depth_m: 0.0,
-                object_radius_m: 0.1,
-                t_ac_counts: 0.0,
-                u_c: Vector3::zeros(),
-                contact_jacobian: &jc,
-                in_contact: false,
-            },
+            &common::no_contact(&jc),
             &RobotState {
                 q: &[0.0, 0.0],
                 qdot: &[1.0, 2.0],
@@ -246,14 +241,7 @@ fn saturation_clamps_and_counts() {
     let m = DMatrix::identity(2, 2);
     let jc = DMatrix::zeros(3, 2);
     let o = a.step(
-        &Stimulus {
-            depth_m: 0.0,
-            object_radius_m: 0.1,
-            t_ac_counts: 0.0,
-            u_c: Vector3::zeros(),
-            contact_jacobian: &jc,
-            in_contact: false,
-        },
+        &common::no_contact(&jc),
         &RobotState {
             q: &[0.0, 0.0],
             qdot: &[0.0, 0.0],

@@ -1,5 +1,7 @@
 //! Composed step: class IV passivity and fault handling.
 
+mod common;
+
 use arns_core::config::{ArnsConfig, PerJoint};
 use arns_core::{Nervous, PainClass, RobotState, Stimulus};
 use nalgebra::{DMatrix, Vector3};
@@ -90,14 +92,7 @@ fn fault_with_non_finite_gravity_gives_zero_torque() {
     let m = DMatrix::from_element(1, 1, 1.0);
     let jc = DMatrix::zeros(3, 1);
     let o = a.step(
-        &Stimulus {
-            depth_m: 0.0,
-            object_radius_m: 0.1,
-            t_ac_counts: 0.0,
-            u_c: Vector3::zeros(),
-            contact_jacobian: &jc,
-            in_contact: false,
-        },
+        &common::no_contact(&jc),
         &RobotState {
             q: &[0.0],
             qdot: &[f64::NAN],
@@ -115,14 +110,7 @@ fn wrong_lengths_are_a_fault_not_a_panic() {
     let m = DMatrix::identity(2, 2);
     let jc = DMatrix::zeros(3, 2);
     let o = a.step(
-        &Stimulus {
-            depth_m: 0.0,
-            object_radius_m: 0.1,
-            t_ac_counts: 0.0,
-            u_c: Vector3::zeros(),
-            contact_jacobian: &jc,
-            in_contact: false,
-        },
+        &common::no_contact(&jc),
         &RobotState {
             q: &[0.0],
             qdot: &[0.0, 0.0],
