@@ -19,17 +19,7 @@ struct Csv {
 
 impl Csv {
     fn read(path: &Path) -> Self {
-        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-        let mut lines = text.lines();
-        let cols = lines
-            .next()
-            .expect("header")
-            .split(',')
-            .map(str::to_owned)
-            .collect();
-        let rows = lines
-            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
-            .collect();
+        let (cols, rows) = common::read_csv_f64(path);
         Csv { cols, rows }
     }
     fn col(&self, name: &str) -> Vec<f64> {

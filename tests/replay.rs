@@ -60,22 +60,6 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-/// Header + rows of a CSV file as text cells.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(str::to_owned).collect())
-        .collect();
-    (header, rows)
-}
-
 fn col(header: &[String], name: &str) -> usize {
     header
         .iter()
@@ -261,7 +245,7 @@ fn check_against_hand(rows: &[Row], samples: &[(f64, f64, f64)], cfg: &ArnsConfi
 
 /// (t, δ, r_c) of a stimulus file with columns t, depth_m, radius_m in any order.
 fn samples_of(path: &Path) -> Vec<(f64, f64, f64)> {
-    let (h, rows) = read_csv(path);
+    let (h, rows) = common::read_csv(path);
     let (t, d, r) = (col(&h, "t"), col(&h, "depth_m"), col(&h, "radius_m"));
     rows.iter()
         .map(|c| {
@@ -381,7 +365,7 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
     std::fs::write(&stim, &text).expect("write");
     let o = arns(&["replay", s(&stim), "--out", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let (h, cells) = read_csv(&out);
+    let (h, cells) = common::read_csv(&out);
     assert_eq!(h.join(","), replay::OUTPUT_HEADER);
     let get = |r: &Vec<String>, c: &str| -> f64 { r[col(&h, c)].parse().expect("number") };
     let rows: Vec<Row> = cells
@@ -580,7 +564,7 @@ fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
     );
 
     // The stimulus: the run's own t, depth_m, t_ac text, r_c = the finger's 8 mm.
-    let (h, run_rows) = read_csv(&run_csv);
+    let (h, run_rows) = common::read_csv(&run_csv);
     let (ct, cd, ca) = (col(&h, "t"), col(&h, "depth_m"), col(&h, "t_ac"));
     let mut stim = String::from("t,depth_m,radius_m,t_ac\n");
     for r in &run_rows {
@@ -605,7 +589,7 @@ fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 
-    let (hr, rep_rows) = read_csv(&out);
+    let (hr, rep_rows) = common::read_csv(&out);
     assert_eq!(rep_rows.len(), run_rows.len(), "one row per step");
     for name in [
         "t",
@@ -800,7 +784,7 @@ fn good_file_cli_writes_the_trace_and_dt_check_reports_the_step() {
     std::fs::write(&stim, GOOD.replace('\n', "\r\n")).expect("write"); // CRLF is accepted
     let o = arns(&["replay", s(&stim), "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let (h, rows) = read_csv(&out);
+    let (h, rows) = common::read_csv(&out);
     assert_eq!(h.join(","), replay::OUTPUT_HEADER);
     assert_eq!(rows.len(), 4);
     assert_eq!(rows[1][0], "0.001");
@@ -861,7 +845,7 @@ fn print_config_parses_back_as_the_default_and_configs_are_checked() {
             "switch_channels": ["p"], "switch_rule": "any"}}"#,
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let (h, rows) = read_csv(&out);
+    let (h, rows) = common::read_csv(&out);
     assert_eq!(
         rows[2][col(&h, "pain_class")],
         "4",

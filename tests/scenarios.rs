@@ -34,21 +34,7 @@ fn run_with_csv(name: &str) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
     let loaded = common::load(name);
     let mut csv = CsvRecorder::create(&path, loaded.scenario.robot.joints.len()).expect("csv");
     let summary = common::run_loaded(loaded, &mut [&mut csv]);
-    let text = std::fs::read_to_string(&path).expect("csv written");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse::<f64>().expect("number"))
-                .collect()
-        })
-        .collect();
+    let (header, rows) = common::read_csv_f64(&path);
     let _ = std::fs::remove_dir_all(&dir);
     (summary, header, rows)
 }

@@ -16,22 +16,12 @@ fn read_json(p: &Path) -> Value {
 
 /// Column `name` of a CSV trace.
 fn column(csv: &Path, name: &str) -> Vec<f64> {
-    let text = std::fs::read_to_string(csv).unwrap_or_else(|e| panic!("{}: {e}", csv.display()));
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let (header, rows) = common::read_csv_f64(csv);
     let col = header
         .iter()
-        .position(|h| *h == name)
+        .position(|h| h == name)
         .unwrap_or_else(|| panic!("no column {name}"));
-    lines
-        .map(|l| {
-            l.split(',')
-                .nth(col)
-                .expect("field")
-                .parse()
-                .expect("float")
-        })
-        .collect()
+    rows.iter().map(|r| r[col]).collect()
 }
 
 /// Time of the last mechanical transition back to class I.

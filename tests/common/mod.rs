@@ -64,3 +64,29 @@ pub fn stderr(o: &std::process::Output) -> String {
 pub fn stdout(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
+
+/// Header and rows of a CSV trace as text cells (panics with the path: tests only).
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Header and rows of a CSV trace of numbers.
+pub fn read_csv_f64(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let (header, rows) = read_csv(path);
+    let rows = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
