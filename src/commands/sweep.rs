@@ -73,7 +73,7 @@ fn line(e: &VariantEntry) -> String {
     if let Some(p) = &e.peak {
         s.push_str(&format!("  peak {:.2} N", p.force_n));
     }
-    if e.status != VariantStatus::Completed {
+    if e.status != VariantStatus::COMPLETED {
         s.push_str(&format!("  {}", e.status.describe()));
     }
     s
@@ -134,7 +134,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     let on_done = |e: &VariantEntry| {
         if !matches!(
             e.status,
-            VariantStatus::Completed | VariantStatus::NotRun { .. }
+            VariantStatus::COMPLETED | VariantStatus::NotRun { .. }
         ) {
             bar.suspend(|| eprintln!("warning: {} {}", e.name, e.status.describe()));
         }
@@ -156,7 +156,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     let done = index
         .variants
         .iter()
-        .filter(|v| v.status == VariantStatus::Completed)
+        .filter(|v| v.status == VariantStatus::COMPLETED)
         .count();
     let index_file = shard.map_or_else(|| sweep::INDEX_FILE.to_owned(), |s| s.index_file());
     println!(

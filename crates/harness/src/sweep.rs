@@ -573,53 +573,33 @@ impl Shard {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum VariantStatus {
-    Completed,
-    /// NaN/∞ in state or torque, or MuJoCo's BADQACC warning (trace kept, incomplete).
-    Diverged {
-        t: f64,
-        reason: String,
-    },
-    /// MuJoCo raised a fatal error.
-    Failed {
-        t: f64,
-        message: String,
-    },
-    /// Stopped by a signal while running.
-    Interrupted {
-        t: f64,
-        signal: i32,
-    },
     /// Not started: the sweep was interrupted first.
-    NotRun {
-        signal: i32,
-    },
+    NotRun { signal: i32 },
     /// The variant does not fit its model (bad joint/actuator/geom name, model not loadable).
-    Invalid {
-        message: String,
-    },
+    Invalid { message: String },
     /// Its trace or summary could not be written.
-    IoError {
-        message: String,
-    },
+    IoError { message: String },
+    /// It ran: how the run ended, serialized as [`Status`] itself (same `kind` tags:
+    /// `completed`, `diverged`, `failed`, `interrupted`).
+    #[serde(untagged)]
+    Ran(Status),
 }
 
 impl VariantStatus {
-    fn from_run(s: &Status) -> Self {
-        match s.clone() {
-            Status::Completed => Self::Completed,
-            Status::Diverged { t, reason } => Self::Diverged { t, reason },
-            Status::Failed { t, message } => Self::Failed { t, message },
-            Status::Interrupted { t, signal } => Self::Interrupted { t, signal },
-        }
-    }
+    /// The variant ran to its end.
+    pub const COMPLETED: VariantStatus = VariantStatus::Ran(Status::Completed);
 
     /// One-line description for the terminal.
     pub fn describe(&self) -> String {
         match self {
-            Self::Completed => "completed".to_owned(),
-            Self::Diverged { t, reason } => format!("diverged at t = {t:.4} s: {reason}"),
-            Self::Failed { t, message } => format!("failed at t = {t:.4} s: {message}"),
-            Self::Interrupted { t, signal } => {
+            Self::Ran(Status::Completed) => "completed".to_owned(),
+            Self::Ran(Status::Diverged { t, reason }) => {
+                format!("diverged at t = {t:.4} s: {reason}")
+            }
+            Self::Ran(Status::Failed { t, message }) => {
+                format!("failed at t = {t:.4} s: {message}")
+            }
+            Self::Ran(Status::Interrupted { t, signal }) => {
                 format!("interrupted by signal {signal} at t = {t:.4} s")
             }
             Self::NotRun { signal } => format!("not run (interrupted by signal {signal})"),
@@ -669,9 +649,8 @@ impl SweepIndex {
     /// Interrupted (a signal), invalid (bad input), failed (runtime) and I/O-error counts.
     pub fn first_signal(&self) -> Option<i32> {
         self.variants.iter().find_map(|v| match v.status {
-            VariantStatus::Interrupted { signal, .. } | VariantStatus::NotRun { signal } => {
-                Some(signal)
-            }
+            VariantStatus::Ran(Status::Interrupted { signal, .. })
+            | VariantStatus::NotRun { signal } => Some(signal),
             _ => None,
         })
     }
@@ -687,7 +666,7 @@ impl SweepIndex {
     pub fn any_failed(&self) -> bool {
         self.variants
             .iter()
-            .any(|v| v.status != VariantStatus::Completed)
+            .any(|v| v.status != VariantStatus::COMPLETED)
     }
 }
 
@@ -737,7 +716,7 @@ fn run_variant(
         index: v.index,
         name: v.name.clone(),
         set: v.set.clone(),
-        status: VariantStatus::Completed,
+        status: VariantStatus::COMPLETED,
         summary: None,
         csv: None,
         complete: false,
@@ -797,7 +776,7 @@ fn run_variant(
             return entry;
         }
     };
-    entry.status = VariantStatus::from_run(&summary.status);
+    entry.status = VariantStatus::Ran(summary.status.clone());
     entry.complete = summary.complete;
     entry.transitions = summary.transitions.clone();
     entry.peak = Some(summary.peak);
