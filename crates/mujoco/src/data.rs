@@ -217,6 +217,35 @@ impl Data {
         Ok(())
     }
 
+    /// A copy of this data (`mj_makeData` + `mj_copyData`): the whole simulation state
+    /// (time, `qpos`, `qvel`, `act`, `ctrl`, mocap poses, warm start, warning counters) and
+    /// everything computed from it, so that stepping the copy repeats the original bit for
+    /// bit. The copy shares the `Arc<Model>` and the poisoning flag.
+    pub fn try_clone(&self) -> Result<Data, Error> {
+        let mut copy = Data::new(self.model.clone())?;
+        copy.copy_from(self)?;
+        Ok(copy)
+    }
+
+    /// Overwrites this data with `src` (`mj_copyData` into the existing buffers: no
+    /// allocation). Both must belong to the same `Arc<Model>`, else
+    /// [`Error::ModelMismatch`].
+    pub fn copy_from(&mut self, src: &Data) -> Result<(), Error> {
+        if !Arc::ptr_eq(&self.model, &src.model) {
+            return Err(Error::ModelMismatch);
+        }
+        // SAFETY: both mjData were made by mj_makeData for this very model, so their
+        // buffers and stacks have the same sizes (mj_copyData checks and would reach
+        // mju_error otherwise, caught below); `&mut self` / `&src` are distinct objects
+        // (a `&mut` and a `&` cannot alias). mj_copyData refuses a source whose stack is
+        // in use, which cannot happen between the calls of this wrapper.
+        let (m, d, s) = (self.model.as_ptr(), self.ptr.as_ptr(), src.ptr.as_ptr());
+        catch_fatal(|| unsafe { sys::mj_copyData(d, m, s) })
+            .inspect_err(|_| self.poisoned = true)?;
+        self.poisoned = src.poisoned;
+        Ok(())
+    }
+
     /// Number of detected contacts (`ncon`).
     pub fn ncon(&self) -> usize {
         to_usize(self.raw().ncon)

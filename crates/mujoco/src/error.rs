@@ -44,8 +44,8 @@ pub enum Error {
         /// How many keyframes the model has.
         nkey: usize,
     },
-    /// Two [`crate::Data`] that must share one [`crate::Model`] do not.
-    #[error("the scratch Data belongs to a different Model")]
+    /// Two [`crate::Data`] that must share one [`crate::Model`] (the same `Arc`) do not.
+    #[error("the two Data belong to different Models")]
     ModelMismatch,
     /// An output buffer of the wrong length.
     #[error("buffer has length {got}, expected {expected}")]

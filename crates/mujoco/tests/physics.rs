@@ -572,3 +572,40 @@ fn gravity_torque_after_step1_is_bit_identical_to_the_full_recomputation() {
         })
     );
 }
+
+/// A copy made mid-bounce (`try_clone`) and a copy written over an older state
+/// (`copy_from`) both repeat the original's next 400 steps bit for bit, contacts included;
+/// a Data of another Model is refused.
+#[test]
+fn copied_data_repeats_the_original_bit_for_bit() {
+    let model = load(SPHERE_ON_PLANE);
+    let mut d = data(&model);
+    d.qvel_mut()[0] = 0.3; // slide while bouncing: tangential friction forces too
+    for _ in 0..60 {
+        d.step().unwrap();
+    }
+    let mut twin = d.try_clone().unwrap();
+    let mut over = data(&model);
+    over.step().unwrap();
+    over.copy_from(&d).unwrap();
+    assert_eq!(twin.time().to_bits(), d.time().to_bits());
+    let mut contact_steps = 0;
+    for _ in 0..400 {
+        d.step().unwrap();
+        twin.step().unwrap();
+        over.step().unwrap();
+        for other in [&twin, &over] {
+            assert_eq!(bits(d.qpos()), bits(other.qpos()));
+            assert_eq!(bits(d.qvel()), bits(other.qvel()));
+            assert_eq!(d.ncon(), other.ncon());
+            for i in 0..d.ncon() {
+                assert_eq!(bits(&d.contact_force(i)), bits(&other.contact_force(i)));
+            }
+        }
+        contact_steps += usize::from(d.ncon() > 0);
+    }
+    assert!(contact_steps > 100, "the ball must touch the floor ({contact_steps} steps)");
+    let other_model = load(SPHERE_ON_PLANE);
+    let mut foreign = data(&other_model);
+    assert_eq!(foreign.copy_from(&d), Err(mujoco::Error::ModelMismatch));
+}
