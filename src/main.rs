@@ -9,22 +9,17 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use harness::catalog::Catalog;
+use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
+use harness::record::summary::Summary;
 use harness::record::{pain_class_label, Recorder};
-use harness::run::{self, Prepared, RunOptions, Status, Summary};
+use harness::run::{self, RunOptions};
+use harness::simulation::Status;
 
 mod commands;
 use commands::{bad_input, runtime, Failure};
 
-mod embedded {
-    include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
-}
-
-pub(crate) const CATALOG: Catalog = Catalog {
-    models: embedded::MODELS,
-    scenarios: embedded::SCENARIOS,
-};
+pub(crate) use arns::CATALOG;
 
 /// Simulate the artificial Robot Nervous System (Kuehn & Haddadin, RA-L 2017) on a KUKA
 /// LWR4+ with a soft fingertip in MuJoCo 2.2. Units are SI throughout (m, s, N, N·m, rad, Pa).
@@ -231,7 +226,7 @@ fn run_command(
         None => None,
     };
     if let Some(p) = &rrd_path {
-        let meta = harness::record::rerun::RecordingMeta {
+        let meta = arns_rerun::RecordingMeta {
             scenario_name: prep.scenario.name.clone(),
             scenario_json: serde_json::to_string_pretty(&prep.scenario).map_err(runtime)?,
             program_version: env!("CARGO_PKG_VERSION").to_owned(),
@@ -239,8 +234,8 @@ fn run_command(
             timestep_s: prep.scenario.timestep_s,
             joint_names: prep.joint_names.clone(),
         };
-        let scene = harness::record::rerun::SceneGeometry::from_model(&prep.model);
-        let rec = match harness::record::rerun::RerunRecorder::create(p, &meta, &scene, 60.0) {
+        let scene = arns_rerun::SceneGeometry::from_model(&prep.model);
+        let rec = match arns_rerun::RerunRecorder::create(p, &meta, &scene, 60.0) {
             Ok(rec) => rec,
             Err(e) => {
                 // Nothing has run: leave no CSV behind either (a failed removal of the empty

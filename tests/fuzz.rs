@@ -23,7 +23,7 @@ mod common;
 
 use arns_core::{ArnsConfig, Nervous, PainClass, RobotState, Stimulus};
 use harness::catalog::Loaded;
-use harness::run::Prepared;
+use harness::prepare::Prepared;
 use harness::scenario::{self, Origin};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};

@@ -9,7 +9,7 @@
 
 mod common;
 
-use harness::run::Transition;
+use harness::record::summary::Transition;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Serialize, Deserialize)]

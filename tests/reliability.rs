@@ -845,7 +845,7 @@ fn assert_incomplete_traces(dir: &Path, summary: &Value) {
         summary["steps"].as_u64().unwrap(),
         "{summary}"
     );
-    let rrd = harness::record::rerun::readback::open(&dir.join("r.rrd")).expect("readable .rrd");
+    let rrd = arns_rerun::readback::open(&dir.join("r.rrd")).expect("readable .rrd");
     assert_eq!(rrd.complete(), Some(false), ".rrd marked incomplete");
 }
 
@@ -977,7 +977,7 @@ fn interrupted_by(signal: &str, code: i32) {
     assert_eq!(summary["status"]["kind"], "interrupted");
     assert_eq!(summary["status"]["signal"], code - 128);
     assert_eq!(rows.len() as u64 - 1, summary["steps"].as_u64().unwrap());
-    let rrd = harness::record::rerun::readback::open(&dir.join("x.rrd")).expect("readable .rrd");
+    let rrd = arns_rerun::readback::open(&dir.join("x.rrd")).expect("readable .rrd");
     assert_eq!(rrd.complete(), Some(false));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -14,10 +14,11 @@ use std::process::Output;
 
 use arns_core::spiking::reference::PerNeuronSim;
 use arns_core::ArnsConfig;
+use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
 use harness::record::{Event, Recorder, StepRecord};
 use harness::replay::{self, Row, StimulusReader};
-use harness::run::{self, Prepared, RunOptions};
+use harness::run::{self, RunOptions};
 
 // ---------------------------------------------------------------- helpers
 

@@ -3,10 +3,10 @@
 
 mod common;
 
+use arns_rerun::{self as rerun, readback, RecordingMeta, RerunRecorder, SceneGeometry};
+use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
-use harness::record::rerun::{self, readback, RecordingMeta, RerunRecorder, SceneGeometry};
 use harness::record::EventKind;
-use harness::run::Prepared;
 
 #[test]
 fn hot_cup_rrd_matches_its_csv_and_summary() {

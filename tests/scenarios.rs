@@ -4,8 +4,8 @@
 mod common;
 
 use harness::record::csv::CsvRecorder;
+use harness::record::summary::{Summary, Transition};
 use harness::record::Channel;
-use harness::run::{Summary, Transition};
 
 /// Classes of one channel reached between returns to class I, e.g. I→II→I→II→III→I gives
 /// [2, 3]: a rise through II to III within one contact is one episode peaking at III.

@@ -15,10 +15,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use harness::baseline::{BaselineConfig, Reaction};
 use harness::catalog::Loaded;
+use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
 use harness::record::{pain_class_label, Recorder};
-use harness::run::{self, Prepared, RunOptions, Status};
+use harness::run::{self, RunOptions};
 use harness::scenario::ControllerKind;
+use harness::simulation::Status;
 use serde::Serialize;
 
 use super::{bad_input, dir_name, runtime, Failure};

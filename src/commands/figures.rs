@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context as _};
 use harness::catalog::Loaded;
-use harness::run::{self, Prepared, RunOptions, Status};
+use harness::prepare::Prepared;
+use harness::run::{self, RunOptions};
+use harness::simulation::Status;
 use rayon::prelude::*;
 use serde_json::Value;
 

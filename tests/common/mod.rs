@@ -2,8 +2,10 @@
 #![allow(dead_code)]
 
 use harness::catalog::{Catalog, Loaded};
+use harness::prepare::Prepared;
+use harness::record::summary::Summary;
 use harness::record::Recorder;
-use harness::run::{self, Prepared, RunOptions, Summary};
+use harness::run::{self, RunOptions};
 
 mod embedded {
     include!(concat!(env!("OUT_DIR"), "/embedded.rs"));

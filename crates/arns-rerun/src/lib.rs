@@ -44,7 +44,7 @@ use ::rerun::{
     ViewCoordinates,
 };
 
-use super::{pain_class_label, Channel, Event, EventKind, Recorder, StepRecord};
+use harness::record::{pain_class_label, Channel, Event, EventKind, Recorder, StepRecord};
 
 mod from_model;
 mod layout;

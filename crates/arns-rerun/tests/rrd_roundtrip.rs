@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use harness::record::rerun::{
+use arns_rerun::{
     self as rr, readback, BodyGeoms, Geom, GeomKind, RecordingMeta, RerunRecorder, SceneGeometry,
 };
 use harness::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};

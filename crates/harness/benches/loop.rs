@@ -10,101 +10,44 @@
 //! affects both sides alike. `ARNS_BENCH_SECONDS` shortens the simulated duration (default:
 //! the scenario's 24 s).
 //!
-//! A counting global allocator checks that the per-step path allocates nothing after
-//! start-up: a recorder reads the allocation counter at every `record_step`, so the count
-//! between two consecutive steps is the allocations of one step (steps with events — scripted
-//! labels, contact and transition notes — are counted separately). Both counts must be 0, and
-//! the gravity torque must match the full recomputation bit for bit at every step: the bench
-//! panics otherwise, also in its smoke run under `cargo test --all-targets`.
+//! The gravity torque must match the full recomputation bit for bit at every step: the bench
+//! panics otherwise, also in its smoke run under `cargo test --all-targets`. (That no step
+//! allocates is a test: `crates/harness/tests/no_alloc.rs`.)
 //!
 //! Run: `cargo bench -p arns-harness --bench loop` (without `--bench` in its arguments, as
 //! under `cargo test --all-targets`, it only does a 2.5 s smoke run).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use harness::catalog::{Catalog, Loaded};
-use harness::record::{Event, Recorder, StepRecord};
-use harness::run::{run, Prepared, RunOptions};
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use harness::prepare::Prepared;
+use harness::run::{run, RunOptions};
 use harness::script::Script;
 use mujoco::{Data, GravityWorkspace, ObjType};
-
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocs() -> u64 {
-    ALLOCS.load(Ordering::Relaxed)
-}
-
-const EMPTY: Catalog = Catalog {
-    models: &[],
-    scenarios: &[],
-};
 
 /// `cargo bench` passes `--bench`; `cargo test --all-targets` (scripts/test.sh) runs this
 /// binary without it: then only a short smoke run (2.5 s simulated, one pair) is done, so the
 /// test suite neither spends the bench's time nor depends on timings. 2.5 s include the
-/// scripted move (0.2 s), the first press (1.5 s), contact and the I → II transition (2.25 s),
-/// so the allocation check sees every kind of event step.
+/// scripted move (0.2 s), the first press (1.5 s), contact and the I → II transition (2.25 s).
 fn smoke_mode() -> bool {
     !std::env::args().any(|a| a == "--bench")
 }
 
 fn prepared() -> Prepared {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scen = root.join("scenarios/finger-press.json");
-    let mut loaded: Loaded = EMPTY
-        .load_scenario(scen.to_str().expect("utf-8 path"))
-        .expect("finger-press.json");
-    loaded.scenario.model = root
-        .join("models")
-        .join(&loaded.scenario.model)
-        .canonicalize()
-        .expect("model file")
-        .to_string_lossy()
-        .into_owned();
-    if let Some(s) = std::env::var("ARNS_BENCH_SECONDS")
+    let seconds = std::env::var("ARNS_BENCH_SECONDS")
         .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-    {
-        loaded.scenario.duration_s = s;
-    }
+        .and_then(|v| v.parse::<f64>().ok());
+    let mut loaded = common::load("finger-press", seconds);
     if smoke_mode() {
         loaded.scenario.duration_s = loaded.scenario.duration_s.min(2.5);
     }
-    Prepared::new(&EMPTY, loaded).expect("prepare finger-press")
+    Prepared::new(&common::FILES, loaded).expect("prepare finger-press")
 }
 
-/// (a): bare mj_step1 + PD/bias + mj_step2 with the same script. Returns (seconds, allocs).
-fn bare(prep: &Prepared) -> (f64, u64) {
+/// (a): bare mj_step1 + PD/bias + mj_step2 with the same script. Returns seconds.
+fn bare(prep: &Prepared) -> f64 {
     let sc = &prep.scenario;
     let model = prep.model.clone();
     let dt = sc.timestep_s;
@@ -133,7 +76,6 @@ fn bare(prep: &Prepared) -> (f64, u64) {
     let (kp, kd) = (500.0, 20.0);
     let n = jnt.len();
     let mut tau = vec![0.0; n];
-    let a0 = allocs();
     let t0 = Instant::now();
     for k in 0..sc.steps() {
         script.apply(k as f64 * dt, dt, &mut data, &mut fired);
@@ -150,18 +92,16 @@ fn bare(prep: &Prepared) -> (f64, u64) {
         }
         data.step2().expect("step2");
     }
-    let secs = t0.elapsed().as_secs_f64();
-    (secs, allocs() - a0)
+    t0.elapsed().as_secs_f64()
 }
 
-/// (b): the full loop, no recorders. Returns (seconds, allocs).
-fn full(prep: &Prepared) -> (f64, u64) {
-    let a0 = allocs();
+/// (b): the full loop, no recorders. Returns seconds.
+fn full(prep: &Prepared) -> f64 {
     let t0 = Instant::now();
     let s = run(prep, &mut [], &RunOptions::default()).expect("run");
     let secs = t0.elapsed().as_secs_f64();
     assert!(s.complete);
-    (secs, allocs() - a0)
+    secs
 }
 
 /// Runs the bare loop and computes τ_G both ways each step: checks bit equality, times each.
@@ -211,53 +151,6 @@ fn gravity_check(prep: &Prepared) -> (u64, u64, f64, f64) {
     (n, mismatches, t1 / n as f64 * 1e9, t2 / n as f64 * 1e9)
 }
 
-/// Allocations between consecutive steps.
-#[derive(Default)]
-struct AllocProbe {
-    last: Option<u64>,
-    event_pending: bool,
-    steps: u64,
-    steps_allocating: u64,
-    allocs_in_steps: u64,
-    event_steps: u64,
-    allocs_in_event_steps: u64,
-    allocating_steps: Vec<(u64, u64)>,
-    k: u64,
-}
-
-impl Recorder for AllocProbe {
-    fn record_step(&mut self, rec: &StepRecord<'_>) -> std::io::Result<()> {
-        let now = allocs();
-        self.k = rec.step;
-        if let Some(last) = self.last {
-            let d = now - last;
-            if self.event_pending {
-                self.event_steps += 1;
-                self.allocs_in_event_steps += d;
-            } else {
-                self.steps += 1;
-                self.allocs_in_steps += d;
-                if d > 0 {
-                    self.steps_allocating += 1;
-                    if self.allocating_steps.len() < 16 {
-                        self.allocating_steps.push((self.k, d));
-                    }
-                }
-            }
-        }
-        self.event_pending = false;
-        self.last = Some(allocs());
-        Ok(())
-    }
-    fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
-        self.event_pending = true;
-        Ok(())
-    }
-    fn finish(&mut self, _complete: bool) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
@@ -282,31 +175,6 @@ fn main() {
     let sim_s = prep.scenario.duration_s;
     println!("finger-press: {steps} steps ({sim_s} s simulated), {reps} interleaved pairs");
 
-    // Allocation check of the per-step path (b).
-    let mut probe = AllocProbe::default();
-    run(&prep, &mut [&mut probe], &RunOptions::default()).expect("run");
-    println!(
-        "allocations, full loop: {} in {} ordinary steps ({} steps allocating); {} in {} steps after events",
-        probe.allocs_in_steps,
-        probe.steps,
-        probe.steps_allocating,
-        probe.allocs_in_event_steps,
-        probe.event_steps
-    );
-    println!(
-        "  allocating ordinary steps (step, allocations): {:?}",
-        probe.allocating_steps
-    );
-    // A regression check, also in the smoke run under `cargo test --all-targets` (see
-    // `smoke_mode`): no step allocates, event steps included.
-    assert!(
-        probe.allocs_in_steps == 0 && probe.allocs_in_event_steps == 0,
-        "the per-step path allocated: {} in ordinary steps {:?}, {} in event steps",
-        probe.allocs_in_steps,
-        probe.allocating_steps,
-        probe.allocs_in_event_steps
-    );
-
     let (n, bad, ns1, ns2) = gravity_check(&prep);
     println!(
         "gravity: Data::gravity_torque {ns1:.0} ns/step, Data::gravity_torque_after_step1 {ns2:.0} ns/step, ratio {:.2}; bit-different in {bad} of {n} steps",
@@ -321,18 +189,15 @@ fn main() {
     let _ = bare(&prep);
     let _ = full(&prep);
     let (mut ta, mut tb, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut aa, mut ab) = (0, 0);
     for i in 0..reps {
         // Alternate which side goes first.
-        let ((a, x), (b, y)) = if i % 2 == 0 {
+        let (a, b) = if i % 2 == 0 {
             let a = bare(&prep);
             (a, full(&prep))
         } else {
             let b = full(&prep);
             (bare(&prep), b)
         };
-        aa = x;
-        ab = y;
         ta.push(a);
         tb.push(b);
         ratio.push(b / a);
@@ -340,18 +205,16 @@ fn main() {
     let (ma, mb, mr) = (median(&mut ta), median(&mut tb), median(&mut ratio));
     let us = |s: f64| s / steps as f64 * 1e6;
     println!(
-        "(a) bare step1+PD+step2: median {:.3} s = {:.2} µs/step, RTF {:.1}  (allocs {})",
+        "(a) bare step1+PD+step2: median {:.3} s = {:.2} µs/step, RTF {:.1}",
         ma,
         us(ma),
-        sim_s / ma,
-        aa
+        sim_s / ma
     );
     println!(
-        "(b) harness::run::run  : median {:.3} s = {:.2} µs/step, RTF {:.1}  (allocs {})",
+        "(b) harness::run::run  : median {:.3} s = {:.2} µs/step, RTF {:.1}",
         mb,
         us(mb),
-        sim_s / mb,
-        ab
+        sim_s / mb
     );
     println!(
         "(b)/(a): median of per-pair ratios {:.3} (min {:.3}, max {:.3}); overhead {:.2} µs/step",

@@ -94,6 +94,13 @@ impl Catalog {
         Ok(Loaded { scenario, origin })
     }
 
+    /// Parse and validate a scenario given as JSON text (errors name it "scenario JSON").
+    pub fn load_scenario_json(&self, json: &str) -> Result<Loaded, ScenarioError> {
+        let origin = Origin::Inline;
+        let scenario = scenario::parse(json, &origin.display_name())?;
+        Ok(Loaded { scenario, origin })
+    }
+
     /// Resolve the scenario's `model` to a file MuJoCo can load: a path relative to the
     /// scenario file if it exists there, else an embedded model (written once per content
     /// hash into a private temporary directory, because MJCF `<include>`s are files).

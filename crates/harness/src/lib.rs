@@ -1,15 +1,24 @@
 //! Scenario runner: MuJoCo simulation with the aRNS in the loop, sensing, and recorders.
 //!
-//! Layout: `scenario` (files → validated config), `sense` (MuJoCo contacts → aRNS input),
-//! `run` (the control loop), `record` (sinks: CSV, summary JSON, Rerun `.rrd`).
+//! Layout: `scenario` (files → validated config), `prepare` (names resolved against the
+//! model), `sense` (MuJoCo contacts → aRNS input), `controller` (the controller interface,
+//! aRNS and baseline), `simulation` (one control step at a time), `run` (a scenario to its
+//! end), `record` (sinks: CSV, summary JSON; the Rerun `.rrd` sink is the `arns-rerun`
+//! crate).
 
 pub mod baseline;
 pub mod catalog;
+pub mod controller;
+pub mod prepare;
 pub mod record;
 pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod script;
 pub mod sense;
+pub mod simulation;
 pub mod sweep;
 pub mod thermal;
+
+pub use controller::{ContactStimulus, Controller, ControllerInput};
+pub use simulation::{SimError, Simulation, Snapshot, Status, StepOutcome};

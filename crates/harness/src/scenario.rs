@@ -152,6 +152,58 @@ pub enum Action {
 }
 
 impl Action {
+    /// Checks the action's values (finite positions, non-negative durations, temperatures
+    /// above absolute zero); `prefix` is its JSON path in error messages
+    /// (`events[3].action`). Names are resolved against the model by the script.
+    pub fn validate(&self, file: &str, prefix: &str) -> Result<(), ScenarioError> {
+        let p = |f: &str| format!("{prefix}.{f}");
+        match self {
+            Action::MoveMocap {
+                to_m, duration_s, ..
+            } => {
+                for (j, v) in to_m.iter().enumerate() {
+                    finite(file, &format!("{}[{j}]", p("move_mocap.to_m")), *v)?;
+                }
+                non_negative_finite(file, &p("move_mocap.duration_s"), *duration_s)?;
+            }
+            Action::Press {
+                to_m,
+                approach_s,
+                hold_s,
+                release_s,
+                ..
+            } => {
+                for (j, v) in to_m.iter().enumerate() {
+                    finite(file, &format!("{}[{j}]", p("press.to_m")), *v)?;
+                }
+                non_negative_finite(file, &p("press.approach_s"), *approach_s)?;
+                non_negative_finite(file, &p("press.hold_s"), *hold_s)?;
+                non_negative_finite(file, &p("press.release_s"), *release_s)?;
+            }
+            Action::SetJointVelocity { velocity, .. } => {
+                finite(file, &p("set_joint_velocity.velocity"), *velocity)?;
+            }
+            Action::Launch {
+                position, velocity, ..
+            } => {
+                finite(file, &p("launch.position"), *position)?;
+                finite(file, &p("launch.velocity"), *velocity)?;
+            }
+            Action::SetTemperature { celsius, .. } => {
+                finite(file, &p("set_temperature.celsius"), *celsius)?;
+                if *celsius < -273.15 {
+                    return Err(ScenarioError::new(
+                        file,
+                        p("set_temperature.celsius"),
+                        format!("{celsius} °C is below absolute zero"),
+                    ));
+                }
+            }
+            Action::Reset | Action::Note { .. } => {}
+        }
+        Ok(())
+    }
+
     /// Short label for the event log.
     pub fn label(&self) -> String {
         match self {
@@ -228,7 +280,7 @@ pub fn json_syntax_message(e: &serde_json::Error) -> String {
 }
 
 /// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are
-/// checked here; model-dependent checks happen in [`crate::run::Prepared::new`].
+/// checked here; model-dependent checks happen in [`crate::prepare::Prepared::new`].
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
     let value: serde_json::Value = serde_json::from_str(text)
         .map_err(|e| ScenarioError::new(origin, "", json_syntax_message(&e)))?;
@@ -355,51 +407,7 @@ impl Scenario {
                     format!("{} s is beyond duration_s = {} s", ev.at_s, self.duration_s),
                 ));
             }
-            let p = |f: &str| format!("events[{i}].action.{f}");
-            match &ev.action {
-                Action::MoveMocap {
-                    to_m, duration_s, ..
-                } => {
-                    for (j, v) in to_m.iter().enumerate() {
-                        finite(file, &format!("{}[{j}]", p("move_mocap.to_m")), *v)?;
-                    }
-                    non_negative_finite(file, &p("move_mocap.duration_s"), *duration_s)?;
-                }
-                Action::Press {
-                    to_m,
-                    approach_s,
-                    hold_s,
-                    release_s,
-                    ..
-                } => {
-                    for (j, v) in to_m.iter().enumerate() {
-                        finite(file, &format!("{}[{j}]", p("press.to_m")), *v)?;
-                    }
-                    non_negative_finite(file, &p("press.approach_s"), *approach_s)?;
-                    non_negative_finite(file, &p("press.hold_s"), *hold_s)?;
-                    non_negative_finite(file, &p("press.release_s"), *release_s)?;
-                }
-                Action::SetJointVelocity { velocity, .. } => {
-                    finite(file, &p("set_joint_velocity.velocity"), *velocity)?;
-                }
-                Action::Launch {
-                    position, velocity, ..
-                } => {
-                    finite(file, &p("launch.position"), *position)?;
-                    finite(file, &p("launch.velocity"), *velocity)?;
-                }
-                Action::SetTemperature { celsius, .. } => {
-                    finite(file, &p("set_temperature.celsius"), *celsius)?;
-                    if *celsius < -273.15 {
-                        return Err(ScenarioError::new(
-                            file,
-                            p("set_temperature.celsius"),
-                            format!("{celsius} °C is below absolute zero"),
-                        ));
-                    }
-                }
-                Action::Reset | Action::Note { .. } => {}
-            }
+            ev.action.validate(file, &format!("events[{i}].action"))?;
         }
         if let ControllerKind::Baseline(b) = &self.controller {
             b.validate().map_err(|e| {
@@ -429,6 +437,9 @@ pub enum Origin {
     Embedded(String),
     /// A file on disk.
     File(PathBuf),
+    /// JSON text handed over directly (no file: models resolve as embedded names or
+    /// absolute paths).
+    Inline,
 }
 
 impl Origin {
@@ -437,13 +448,14 @@ impl Origin {
         match self {
             Origin::Embedded(n) => format!("{n} (embedded scenario)"),
             Origin::File(p) => p.display().to_string(),
+            Origin::Inline => "scenario JSON".to_owned(),
         }
     }
 
     /// Directory against which a relative model path resolves.
     pub fn base_dir(&self) -> Option<&Path> {
         match self {
-            Origin::Embedded(_) => None,
+            Origin::Embedded(_) | Origin::Inline => None,
             Origin::File(p) => p.parent(),
         }
     }

@@ -11,7 +11,7 @@ use mujoco::{Data, Model, ObjType};
 use crate::scenario::{resolve_name, Action, Scenario, ScenarioError};
 
 /// An event resolved against the model.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 enum Resolved {
     Move {
         mocap: usize,
@@ -101,7 +101,8 @@ impl Motion {
 }
 
 /// What the loop must do after applying this step's events. Make it with
-/// [`Script::fired`] so that its label list never grows during a run.
+/// [`Script::fired`] so that its label list never grows during a run (a clone keeps that
+/// room).
 #[derive(Debug, Default)]
 pub struct Fired {
     /// Labels of the events that fired (for the event log; shared, cloning allocates nothing).
@@ -110,98 +111,53 @@ pub struct Fired {
     pub reset: bool,
 }
 
-/// The event engine.
+impl Clone for Fired {
+    fn clone(&self) -> Self {
+        Fired {
+            labels: clone_with_room(&self.labels),
+            reset: self.reset,
+        }
+    }
+}
+
+/// A copy of `v` with the capacity of `v` (a plain clone has only `v.len()`), so that a
+/// restored state grows no more than the original would.
+pub fn clone_with_room<T: Clone>(v: &Vec<T>) -> Vec<T> {
+    let mut c = Vec::with_capacity(v.capacity());
+    c.extend_from_slice(v);
+    c
+}
+
+/// The event engine. `Clone` copies its progress (for simulation snapshots), with the room
+/// of its buffers.
 #[derive(Debug)]
 pub struct Script {
     events: Vec<(f64, Resolved, Arc<str>)>,
     next: usize,
+    /// Actions injected between steps ([`Script::inject`]), applied at the next step.
+    pending: Vec<(Resolved, Arc<str>)>,
     motions: Vec<Motion>,
     temperature: HashMap<usize, f64>,
+}
+
+impl Clone for Script {
+    fn clone(&self) -> Self {
+        Script {
+            events: self.events.clone(),
+            next: self.next,
+            pending: self.pending.clone(),
+            motions: clone_with_room(&self.motions),
+            temperature: self.temperature.clone(),
+        }
+    }
 }
 
 impl Script {
     /// Resolve names against the model; events are kept in time order (stable).
     pub fn new(scenario: &Scenario, model: &Model, file: &str) -> Result<Self, ScenarioError> {
-        let mocap_of = |i: usize, field: &str, body: &str| -> Result<usize, ScenarioError> {
-            let path = format!("events[{i}].action.{field}.body");
-            let b = resolve_name(model, ObjType::Body, body, file, &path)?;
-            model.body_mocap(b).ok_or_else(|| {
-                ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body"))
-            })
-        };
         let mut events = Vec::with_capacity(scenario.events.len());
         for (i, ev) in scenario.events.iter().enumerate() {
-            let r = match &ev.action {
-                Action::MoveMocap {
-                    body,
-                    to_m,
-                    duration_s,
-                } => Resolved::Move {
-                    mocap: mocap_of(i, "move_mocap", body)?,
-                    to: *to_m,
-                    duration_s: *duration_s,
-                },
-                Action::Press {
-                    body,
-                    to_m,
-                    approach_s,
-                    hold_s,
-                    release_s,
-                } => Resolved::Press {
-                    mocap: mocap_of(i, "press", body)?,
-                    to: *to_m,
-                    approach_s: *approach_s,
-                    hold_s: *hold_s,
-                    release_s: *release_s,
-                },
-                Action::SetJointVelocity { joint, velocity } => {
-                    let j = resolve_name(
-                        model,
-                        ObjType::Joint,
-                        joint,
-                        file,
-                        format!("events[{i}].action.set_joint_velocity.joint"),
-                    )?;
-                    Resolved::Launch {
-                        dof: model.jnt_dofadr(j),
-                        velocity: *velocity,
-                    }
-                }
-                Action::Launch {
-                    joint,
-                    position,
-                    velocity,
-                } => {
-                    let j = resolve_name(
-                        model,
-                        ObjType::Joint,
-                        joint,
-                        file,
-                        format!("events[{i}].action.launch.joint"),
-                    )?;
-                    Resolved::LaunchFrom {
-                        qpos: model.jnt_qposadr(j),
-                        dof: model.jnt_dofadr(j),
-                        position: *position,
-                        velocity: *velocity,
-                    }
-                }
-                Action::SetTemperature { body, celsius } => {
-                    let b = resolve_name(
-                        model,
-                        ObjType::Body,
-                        body,
-                        file,
-                        format!("events[{i}].action.set_temperature.body"),
-                    )?;
-                    Resolved::Temperature {
-                        body: b,
-                        celsius: *celsius,
-                    }
-                }
-                Action::Reset => Resolved::Reset,
-                Action::Note { .. } => Resolved::Note,
-            };
+            let r = resolve(&ev.action, model, file, &format!("events[{i}].action"))?;
             events.push((ev.at_s, r, Arc::from(ev.action.label())));
         }
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -213,9 +169,33 @@ impl Script {
         Ok(Self {
             events,
             next: 0,
+            pending: Vec::new(),
             motions: Vec::with_capacity(motions),
             temperature: HashMap::with_capacity(temperatures),
         })
+    }
+
+    /// Queue `action` (validated, names resolved; `file` and the JSON path `action` name
+    /// it in errors) to act at the start of the next [`Script::apply`], after that step's
+    /// timed events, as if a scenario event were due then.
+    pub fn inject(
+        &mut self,
+        action: &Action,
+        model: &Model,
+        file: &str,
+    ) -> Result<(), ScenarioError> {
+        action.validate(file, "action")?;
+        let r = resolve(action, model, file, "action")?;
+        self.pending.push((r, Arc::from(action.label())));
+        // Room for what the queued actions may start, so the next `apply` does not grow them.
+        self.motions.reserve(self.pending.len());
+        self.temperature.reserve(self.pending.len());
+        Ok(())
+    }
+
+    /// Number of actions injected and not yet applied.
+    pub fn pending(&self) -> usize {
+        self.pending.len()
     }
 
     /// A [`Fired`] with room for every label of this script.
@@ -231,54 +211,22 @@ impl Script {
         self.temperature.get(&body).copied()
     }
 
-    /// Apply events due at time `t_s` (those with at_s ≤ t_s + dt/2) and advance motions.
+    /// Apply events due at time `t_s` (those with at_s ≤ t_s + dt/2), then the injected
+    /// actions, and advance motions.
     pub fn apply(&mut self, t_s: f64, dt_s: f64, data: &mut Data, fired: &mut Fired) {
         fired.labels.clear();
         fired.reset = false;
         while self.next < self.events.len() && self.events[self.next].0 <= t_s + 0.5 * dt_s {
             let (_, r, label) = &self.events[self.next];
-            fired.labels.push(label.clone());
-            match *r {
-                Resolved::Move {
-                    mocap,
-                    to,
-                    duration_s,
-                } => {
-                    let from = mocap_pos(data, mocap);
-                    self.start_motion(Motion::new(mocap, &[(t_s, from), (t_s + duration_s, to)]));
-                }
-                Resolved::Press {
-                    mocap,
-                    to,
-                    approach_s,
-                    hold_s,
-                    release_s,
-                } => {
-                    let from = mocap_pos(data, mocap);
-                    let t1 = t_s + approach_s;
-                    let t2 = t1 + hold_s;
-                    self.start_motion(Motion::new(
-                        mocap,
-                        &[(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)],
-                    ));
-                }
-                Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
-                Resolved::LaunchFrom {
-                    qpos,
-                    dof,
-                    position,
-                    velocity,
-                } => {
-                    data.qpos_mut()[qpos] = position;
-                    data.qvel_mut()[dof] = velocity;
-                }
-                Resolved::Temperature { body, celsius } => {
-                    self.temperature.insert(body, celsius);
-                }
-                Resolved::Reset => fired.reset = true,
-                Resolved::Note => {}
-            }
+            let (r, label) = (*r, label.clone());
+            self.act(&r, label, t_s, data, fired);
             self.next += 1;
+        }
+        if !self.pending.is_empty() {
+            let pending = std::mem::take(&mut self.pending);
+            for (r, label) in pending {
+                self.act(&r, label, t_s, data, fired);
+            }
         }
         for m in &self.motions {
             let p = m.at(t_s);
@@ -287,11 +235,136 @@ impl Script {
         self.motions.retain(|m| m.end() > t_s);
     }
 
+    fn act(&mut self, r: &Resolved, label: Arc<str>, t_s: f64, data: &mut Data, fired: &mut Fired) {
+        fired.labels.push(label);
+        match *r {
+            Resolved::Move {
+                mocap,
+                to,
+                duration_s,
+            } => {
+                let from = mocap_pos(data, mocap);
+                self.start_motion(Motion::new(mocap, &[(t_s, from), (t_s + duration_s, to)]));
+            }
+            Resolved::Press {
+                mocap,
+                to,
+                approach_s,
+                hold_s,
+                release_s,
+            } => {
+                let from = mocap_pos(data, mocap);
+                let t1 = t_s + approach_s;
+                let t2 = t1 + hold_s;
+                self.start_motion(Motion::new(
+                    mocap,
+                    &[(t_s, from), (t1, to), (t2, to), (t2 + release_s, from)],
+                ));
+            }
+            Resolved::Launch { dof, velocity } => data.qvel_mut()[dof] = velocity,
+            Resolved::LaunchFrom {
+                qpos,
+                dof,
+                position,
+                velocity,
+            } => {
+                data.qpos_mut()[qpos] = position;
+                data.qvel_mut()[dof] = velocity;
+            }
+            Resolved::Temperature { body, celsius } => {
+                self.temperature.insert(body, celsius);
+            }
+            Resolved::Reset => fired.reset = true,
+            Resolved::Note => {}
+        }
+    }
+
     fn start_motion(&mut self, m: Motion) {
         // A new motion of the same body replaces the old one.
         self.motions.retain(|o| o.mocap != m.mocap);
         self.motions.push(m);
     }
+}
+
+/// Resolve an action's names against the model; `path` is the action's JSON path.
+fn resolve(
+    action: &Action,
+    model: &Model,
+    file: &str,
+    path: &str,
+) -> Result<Resolved, ScenarioError> {
+    let mocap_of = |field: &str, body: &str| -> Result<usize, ScenarioError> {
+        let path = format!("{path}.{field}.body");
+        let b = resolve_name(model, ObjType::Body, body, file, &path)?;
+        model.body_mocap(b).ok_or_else(|| {
+            ScenarioError::new(file, &path, format!("body \"{body}\" is not a mocap body"))
+        })
+    };
+    let joint = |field: &str, joint: &str| {
+        resolve_name(
+            model,
+            ObjType::Joint,
+            joint,
+            file,
+            format!("{path}.{field}.joint"),
+        )
+    };
+    Ok(match action {
+        Action::MoveMocap {
+            body,
+            to_m,
+            duration_s,
+        } => Resolved::Move {
+            mocap: mocap_of("move_mocap", body)?,
+            to: *to_m,
+            duration_s: *duration_s,
+        },
+        Action::Press {
+            body,
+            to_m,
+            approach_s,
+            hold_s,
+            release_s,
+        } => Resolved::Press {
+            mocap: mocap_of("press", body)?,
+            to: *to_m,
+            approach_s: *approach_s,
+            hold_s: *hold_s,
+            release_s: *release_s,
+        },
+        Action::SetJointVelocity {
+            joint: name,
+            velocity,
+        } => Resolved::Launch {
+            dof: model.jnt_dofadr(joint("set_joint_velocity", name)?),
+            velocity: *velocity,
+        },
+        Action::Launch {
+            joint: name,
+            position,
+            velocity,
+        } => {
+            let j = joint("launch", name)?;
+            Resolved::LaunchFrom {
+                qpos: model.jnt_qposadr(j),
+                dof: model.jnt_dofadr(j),
+                position: *position,
+                velocity: *velocity,
+            }
+        }
+        Action::SetTemperature { body, celsius } => Resolved::Temperature {
+            body: resolve_name(
+                model,
+                ObjType::Body,
+                body,
+                file,
+                format!("{path}.set_temperature.body"),
+            )?,
+            celsius: *celsius,
+        },
+        Action::Reset => Resolved::Reset,
+        Action::Note { .. } => Resolved::Note,
+    })
 }
 
 fn mocap_pos(data: &Data, mocap: usize) -> [f64; 3] {

@@ -22,9 +22,12 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::catalog::{Catalog, Loaded};
+use crate::prepare::Prepared;
 use crate::record::csv::{with_suffix, CsvRecorder};
-use crate::run::{self, Peak, Prepared, RunOptions, Status, Transition};
+use crate::record::summary::{Peak, Transition};
+use crate::run::{self, RunOptions};
 use crate::scenario::{self, ScenarioError};
+use crate::simulation::Status;
 
 /// Most variants one sweep may have.
 pub const MAX_VARIANTS: usize = 100_000;

@@ -1,5 +1,5 @@
-//! A BioTac-like thermal signal T_AC (Sec. IV-B of the paper; channel facts in
-//! `shared/notes/biotac.md`).
+//! A BioTac-like thermal signal T_AC (Sec. IV-B of the paper; the channel's behaviour below
+//! and in docs/scenarios.md).
 //!
 //! The BioTac's T_AC channel is the analog derivative of its thermistor temperature: with
 //! the sensor heated above ambient, touching a hot object lets heat flow *in* and T_AC

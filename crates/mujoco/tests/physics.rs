@@ -604,7 +604,10 @@ fn copied_data_repeats_the_original_bit_for_bit() {
         }
         contact_steps += usize::from(d.ncon() > 0);
     }
-    assert!(contact_steps > 100, "the ball must touch the floor ({contact_steps} steps)");
+    assert!(
+        contact_steps > 100,
+        "the ball must touch the floor ({contact_steps} steps)"
+    );
     let other_model = load(SPHERE_ON_PLANE);
     let mut foreign = data(&other_model);
     assert_eq!(foreign.copy_from(&d), Err(mujoco::Error::ModelMismatch));

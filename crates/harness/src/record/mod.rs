@@ -1,5 +1,9 @@
 //! Recorders: sinks that receive one [`StepRecord`] per control step and the run's
-//! [`Event`]s. The loop does not know which sinks are attached.
+//! [`Event`]s. The loop does not know which sinks are attached: [`FanOut`] feeds them all.
+//!
+//! Implementations: [`csv::CsvRecorder`] (the CSV trace), [`summary::SummaryRecorder`] (the
+//! `--summary` JSON), and the Rerun `.rrd` recorder of the `arns-rerun` crate; a user's own
+//! sink implements [`Recorder`] too.
 
 use std::sync::Arc;
 
@@ -105,5 +109,67 @@ pub trait Recorder {
     fn finish(&mut self, complete: bool) -> std::io::Result<()>;
 }
 
+/// Feeds every step and event to several sinks in order. The first I/O error is kept (later
+/// ones are dropped: one cause is reported, once); every sink still receives every call, so
+/// that each can close a valid file. [`FanOut::finish`] closes every sink.
+pub struct FanOut<'a> {
+    sinks: Vec<&'a mut dyn Recorder>,
+    error: Option<std::io::Error>,
+}
+
+impl std::fmt::Debug for FanOut<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FanOut")
+            .field("sinks", &self.sinks.len())
+            .field("error", &self.error)
+            .finish()
+    }
+}
+
+impl<'a> FanOut<'a> {
+    /// A fan-out over `sinks`, called in this order.
+    pub fn new(sinks: Vec<&'a mut dyn Recorder>) -> Self {
+        FanOut { sinks, error: None }
+    }
+
+    fn keep(&mut self, res: std::io::Result<()>) {
+        if let Err(e) = res {
+            self.error.get_or_insert(e);
+        }
+    }
+
+    /// One step to every sink.
+    pub fn record_step(&mut self, rec: &StepRecord<'_>) {
+        for i in 0..self.sinks.len() {
+            let res = self.sinks[i].record_step(rec);
+            self.keep(res);
+        }
+    }
+
+    /// One event to every sink.
+    pub fn record_event(&mut self, ev: &Event) {
+        for i in 0..self.sinks.len() {
+            let res = self.sinks[i].record_event(ev);
+            self.keep(res);
+        }
+    }
+
+    /// Whether no sink has failed so far.
+    pub fn is_ok(&self) -> bool {
+        self.error.is_none()
+    }
+
+    /// Closes every sink, marked complete when `complete` and no sink failed; returns the
+    /// first error of the whole run.
+    pub fn finish(mut self, complete: bool) -> std::io::Result<()> {
+        let complete = complete && self.error.is_none();
+        for i in 0..self.sinks.len() {
+            let res = self.sinks[i].finish(complete);
+            self.keep(res);
+        }
+        self.error.map_or(Ok(()), Err)
+    }
+}
+
 pub mod csv;
-pub mod rerun;
+pub mod summary;

@@ -1,0 +1,139 @@
+//! A scenario bound to its model: every name resolved, every value validated, before a
+//! [`Simulation`](crate::simulation::Simulation) starts (so a misspelt name is bad input,
+//! exit 2, not a failure at t = 0).
+
+use std::sync::Arc;
+
+use mujoco::{Model, ObjType};
+
+use crate::catalog::{Catalog, Loaded};
+use crate::scenario::{resolve_name, Scenario, ScenarioError};
+use crate::script::Script;
+use crate::sense::TissueSensor;
+
+/// A scenario bound to its loaded model, everything name-resolved and validated.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub scenario: Scenario,
+    pub origin_name: String,
+    pub model: Arc<Model>,
+    pub joint_names: Vec<String>,
+    pub(crate) qpos_adr: Vec<usize>,
+    pub(crate) dof_adr: Vec<usize>,
+    pub(crate) actuator_ids: Vec<usize>,
+    pub(crate) keyframe: Option<usize>,
+    pub(crate) q_task: Vec<f64>,
+}
+
+/// Failure to prepare a run: bad input (exit 2).
+#[derive(Debug, thiserror::Error)]
+pub enum PrepareError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+}
+
+impl Prepared {
+    /// Load the model and resolve the scenario against it.
+    pub fn new(catalog: &Catalog, loaded: Loaded) -> Result<Self, PrepareError> {
+        let file = loaded.origin.display_name();
+        let path = catalog.resolve_model(&loaded)?;
+        let mut model = Model::from_xml_file(&path).map_err(|e| {
+            ScenarioError::new(
+                &file,
+                "model",
+                // One line: MuJoCo's XML errors span several (error code, line number).
+                format!(
+                    "MuJoCo cannot load {}: {}",
+                    path.display(),
+                    e.to_string().trim().replace('\n', " ")
+                ),
+            )
+        })?;
+        let sc = loaded.scenario;
+        model.set_timestep(sc.timestep_s);
+        let model = Arc::new(model);
+        let r = &sc.robot;
+        let n = r.joints.len();
+        let mut qpos_adr = Vec::with_capacity(n);
+        let mut dof_adr = Vec::with_capacity(n);
+        let mut actuator_ids = Vec::with_capacity(n);
+        for (i, name) in r.joints.iter().enumerate() {
+            let j = resolve_name(
+                &model,
+                ObjType::Joint,
+                name,
+                &file,
+                format!("robot.joints[{i}]"),
+            )?;
+            qpos_adr.push(model.jnt_qposadr(j));
+            dof_adr.push(model.jnt_dofadr(j));
+        }
+        for (i, name) in r.actuators.iter().enumerate() {
+            let a = resolve_name(
+                &model,
+                ObjType::Actuator,
+                name,
+                &file,
+                format!("robot.actuators[{i}]"),
+            )?;
+            actuator_ids.push(a);
+        }
+        let keyframe = match &r.keyframe {
+            Some(k) => Some(resolve_name(
+                &model,
+                ObjType::Key,
+                k,
+                &file,
+                "robot.keyframe",
+            )?),
+            None => None,
+        };
+        let q_task = match keyframe {
+            Some(k) => qpos_adr.iter().map(|&a| model.key_qpos(k)[a]).collect(),
+            None => vec![0.0; n],
+        };
+        // Resolve the event and tissue names now, so that a misspelt body, joint or geom is
+        // bad input (exit 2, before any output file exists), not a failure at t = 0.
+        Script::new(&sc, &model, &file)?;
+        TissueSensor::new(
+            &model,
+            &r.tissue_geoms,
+            dof_adr.clone(),
+            r.default_object_radius_m,
+            &file,
+        )?;
+        Ok(Self {
+            joint_names: r.joints.clone(),
+            scenario: sc,
+            origin_name: file,
+            model,
+            qpos_adr,
+            dof_adr,
+            actuator_ids,
+            keyframe,
+            q_task,
+        })
+    }
+
+    /// Load a scenario file or embedded scenario name (as `arns run` takes it) and prepare
+    /// it.
+    pub fn load(catalog: &Catalog, arg: &str) -> Result<Self, PrepareError> {
+        Self::new(catalog, catalog.load_scenario(arg)?)
+    }
+
+    /// Parse a scenario from JSON text (models resolve as embedded names or absolute paths)
+    /// and prepare it.
+    pub fn from_json(catalog: &Catalog, json: &str) -> Result<Self, PrepareError> {
+        Self::new(catalog, catalog.load_scenario_json(json)?)
+    }
+
+    /// Number of controlled joints.
+    pub fn n_joints(&self) -> usize {
+        self.qpos_adr.len()
+    }
+
+    /// The task pose q_task (the keyframe's joint positions, else zeros), controller order.
+    pub fn q_task(&self) -> &[f64] {
+        &self.q_task
+    }
+}

@@ -1,0 +1,680 @@
+//! [`Simulation`]: one scenario as a loop that is stepped from outside.
+//!
+//! One control step ([`Simulation::step`]):
+//! 1. the script applies the events due at t = k·T_s (and the actions given with
+//!    [`Simulation::act`] since the last step); a human reset resets the controller;
+//! 2. `mj_step1` (kinematics, collisions), then the tissue sensor reads δ, the contact point,
+//!    u_c, J_c, M(q) and τ_G(q) ([`crate::sense`]); the thermal sensor advances T_AC;
+//! 3. the [`Controller`] turns robot state, contact stimuli and T_AC into joint torques;
+//! 4. `mj_step2` (actuation, contact forces, integration); the sensor reads the contact
+//!    force and stress of this step;
+//! 5. the step's record and events (script labels, contact begins/lost, pain-class
+//!    transitions, aRNS input faults, divergence) are returned.
+//!
+//! A step that diverges (a non-finite state or torque, or MuJoCo's BADQACC/BADQVEL/BADQPOS/
+//! BADCTRL warning) still returns its record, with [`StepOutcome::ended`] set; a MuJoCo error
+//! returns `Err`. Either way the simulation has ended: later steps return
+//! [`SimError::Ended`] until [`Simulation::reset`] or [`Simulation::restore`].
+//!
+//! Steps go on past the scenario's `duration_s` if the caller keeps stepping (the script has
+//! no more events then); [`crate::run::run`] stops at `duration_s`.
+
+use std::sync::Arc;
+
+use arns_core::spiking::Channel as SpikeChannel;
+use mujoco::{Data, Model, Warning};
+use serde::Serialize;
+
+use crate::catalog::Catalog;
+use crate::controller::{
+    ArnsController, BaselineController, ContactStimulus, Controller, ControllerInput, Output,
+    FINGERTIP_PATCH,
+};
+use crate::prepare::{PrepareError, Prepared};
+use crate::record::{Channel, ContactViz, Event, EventKind, StepRecord};
+use crate::scenario::{Action, ControllerKind, ScenarioError};
+use crate::script::{clone_with_room, Fired, Script};
+use crate::sense::{ContactSample, TissueSensor};
+use crate::thermal::ThermalSensor;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Status {
+    Completed,
+    /// NaN/∞ in state or torque, or MuJoCo's BADQACC warning.
+    Diverged {
+        t: f64,
+        reason: String,
+    },
+    /// MuJoCo raised a fatal error (mju_error).
+    Failed {
+        t: f64,
+        message: String,
+    },
+    /// Stopped by a signal (SIGINT = 2, SIGTERM = 15).
+    Interrupted {
+        t: f64,
+        signal: i32,
+    },
+}
+
+impl Status {
+    /// The serialized `kind` tag: `completed`, `diverged`, `failed` or `interrupted`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Status::Completed => "completed",
+            Status::Diverged { .. } => "diverged",
+            Status::Failed { .. } => "failed",
+            Status::Interrupted { .. } => "interrupted",
+        }
+    }
+}
+
+/// What can go wrong building or stepping a [`Simulation`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The scenario is bad input (file, JSON path, value).
+    #[error(transparent)]
+    Prepare(#[from] PrepareError),
+    /// A script action given to [`Simulation::act`] is bad input.
+    #[error(transparent)]
+    Action(#[from] ScenarioError),
+    /// The simulation could not start (MuJoCo allocation, keyframe, aRNS configuration).
+    #[error("{message}")]
+    Start {
+        /// What failed.
+        message: String,
+    },
+    /// MuJoCo failed in a step; the simulation has ended.
+    #[error("{source}")]
+    MuJoCo {
+        /// Simulated time of the failed step, s.
+        t: f64,
+        /// MuJoCo's error.
+        source: mujoco::Error,
+    },
+    /// The controller returned vectors of the wrong length; the simulation has ended.
+    #[error("controller output {field} has length {got}, expected {expected} (one per joint)")]
+    ControllerOutput {
+        /// `tau`, `q_d`, `k_d` or `tau_ff`.
+        field: &'static str,
+        /// Its length.
+        got: usize,
+        /// The joint count.
+        expected: usize,
+    },
+    /// The simulation ended earlier (divergence or failure): reset or restore it first.
+    #[error("the simulation has ended ({}); reset() or restore() it to go on", .0.kind())]
+    Ended(Status),
+    /// A snapshot of another simulation (another model instance) was given to restore.
+    #[error("the snapshot belongs to another simulation (a different model instance)")]
+    ForeignSnapshot,
+}
+
+/// One step's record and events, valid until the next call on the simulation.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct StepOutcome<'a> {
+    /// Everything recorded about the step.
+    pub record: StepRecord<'a>,
+    /// Its events, in order: script labels, contact begins/lost, mechanical then thermal
+    /// transition, input fault, divergence.
+    pub events: &'a [Event],
+    /// Set when this step ended the simulation (divergence).
+    pub ended: Option<&'a Status>,
+}
+
+/// MuJoCo warnings that end a run as diverged, with what they mean.
+const DIVERGENCE_WARNINGS: [(Warning, &str); 4] = [
+    (
+        Warning::BadQacc,
+        "mjWARN_BADQACC (unstable or NaN acceleration; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadQvel,
+        "mjWARN_BADQVEL (NaN or huge velocity; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadQpos,
+        "mjWARN_BADQPOS (NaN or huge position; MuJoCo reset the state)",
+    ),
+    (
+        Warning::BadCtrl,
+        "mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)",
+    ),
+];
+
+/// Events between steps: what changed since the previous step. Preallocated, so that a step
+/// allocates nothing (a warning's text excepted); a clone keeps that room.
+#[derive(Debug)]
+struct EventTracker {
+    list: Vec<Event>,
+    pain: u8,
+    thermal: u8,
+    in_contact: bool,
+    fault: bool,
+    contact_begins: Arc<str>,
+    contact_lost: Arc<str>,
+}
+
+impl Clone for EventTracker {
+    fn clone(&self) -> Self {
+        EventTracker {
+            list: clone_with_room(&self.list),
+            contact_begins: Arc::clone(&self.contact_begins),
+            contact_lost: Arc::clone(&self.contact_lost),
+            ..*self
+        }
+    }
+}
+
+impl EventTracker {
+    fn new(script_events: usize) -> Self {
+        EventTracker {
+            // Every scripted label, contact, two transitions, a fault, a divergence.
+            list: Vec::with_capacity(script_events + 5),
+            pain: 1,
+            thermal: 1,
+            in_contact: false,
+            fault: false,
+            contact_begins: Arc::from("tissue contact begins"),
+            contact_lost: Arc::from("contact lost"),
+        }
+    }
+
+    fn push(&mut self, step: u64, t_s: f64, kind: EventKind) {
+        self.list.push(Event { step, t_s, kind });
+    }
+
+    /// The events of step `k` after the controller's `out`.
+    fn after_step(&mut self, k: u64, t: f64, fired: &mut Fired, in_contact: bool, out: &Output) {
+        for label in fired.labels.drain(..) {
+            self.push(k, t, EventKind::Note(label));
+        }
+        if in_contact != self.in_contact {
+            let text = if in_contact {
+                &self.contact_begins
+            } else {
+                &self.contact_lost
+            };
+            let note = EventKind::Note(Arc::clone(text));
+            self.push(k, t, note);
+            self.in_contact = in_contact;
+        }
+        let (pain, thermal) = (out.pain.as_number(), out.thermal.as_number());
+        for (channel, now) in [(Channel::Mechanical, pain), (Channel::Thermal, thermal)] {
+            let prev = match channel {
+                Channel::Mechanical => &mut self.pain,
+                Channel::Thermal => &mut self.thermal,
+            };
+            if now != *prev {
+                let from = std::mem::replace(prev, now);
+                self.push(
+                    k,
+                    t,
+                    EventKind::Transition {
+                        channel,
+                        from,
+                        to: now,
+                    },
+                );
+            }
+        }
+        // An input fault puts the aRNS in its safe state (latched class IV, passive torque);
+        // log the first step of each faulty stretch.
+        if let (Some(fault), false) = (&out.fault, self.fault) {
+            let text = format!("aRNS input fault, safe state: {fault}");
+            self.push(k, t, EventKind::Warning(text));
+        }
+        self.fault = out.fault.is_some();
+    }
+}
+
+/// Everything that changes from step to step, apart from MuJoCo's data and the controller.
+#[derive(Debug, Clone)]
+struct LoopState {
+    k: u64,
+    script: Script,
+    fired: Fired,
+    thermal: ThermalSensor,
+    q: Vec<f64>,
+    qdot: Vec<f64>,
+    sample: ContactSample,
+    /// Preallocated stimuli (one per patch); the first `n_contacts` are this step's.
+    contacts: Vec<ContactStimulus>,
+    n_contacts: usize,
+    /// Normal force (N) and stress (Pa) measured at the end of the previous step.
+    measured: (f64, f64),
+    force_in_world: [f64; 3],
+    t_ac: f64,
+    events: EventTracker,
+    divergence_counts: [i32; 4],
+    ended: Option<Status>,
+}
+
+/// The whole state of a simulation at a step boundary, for branching experiments:
+/// [`Simulation::restore`] it and the following steps repeat bit for bit.
+#[derive(Debug)]
+pub struct Snapshot {
+    data: Data,
+    controller: Box<dyn Controller>,
+    state: LoopState,
+}
+
+impl Snapshot {
+    /// Steps done when the snapshot was taken.
+    pub fn steps_done(&self) -> u64 {
+        self.state.k
+    }
+}
+
+/// A scenario's simulation, stepped one control step at a time (see the module doc).
+#[derive(Debug)]
+pub struct Simulation {
+    prep: Prepared,
+    data: Data,
+    controller: Box<dyn Controller>,
+    sensor: TissueSensor,
+    state: LoopState,
+    /// Effective tissue/object modulus E* for the Hertz stress, Pa.
+    e_star: f64,
+    /// The state at step 0, for [`Simulation::reset`].
+    initial: Option<Box<Snapshot>>,
+}
+
+const _: () = {
+    const fn assert_send<T: Send>() {}
+    assert_send::<Simulation>();
+    assert_send::<Snapshot>();
+};
+
+/// The scenario's own controller (`Scenario::controller`).
+fn scenario_controller(prep: &Prepared) -> Result<Box<dyn Controller>, SimError> {
+    let sc = &prep.scenario;
+    let r_default = sc.robot.default_object_radius_m;
+    Ok(match sc.controller {
+        ControllerKind::Arns => Box::new(
+            ArnsController::new(&sc.arns, prep.q_task(), sc.timestep_s, r_default).map_err(
+                |e| SimError::Start {
+                    message: format!("aRNS configuration: {e}"),
+                },
+            )?,
+        ),
+        ControllerKind::Baseline(cfg) => Box::new(BaselineController::new(
+            &cfg,
+            &sc.arns,
+            prep.q_task(),
+            sc.timestep_s,
+            r_default,
+        )),
+    })
+}
+
+fn start_error(e: impl std::fmt::Display) -> SimError {
+    SimError::Start {
+        message: e.to_string(),
+    }
+}
+
+impl Simulation {
+    /// The scenario with its own controller (aRNS or baseline), at step 0.
+    pub fn new(prep: &Prepared) -> Result<Self, SimError> {
+        Self::with_controller(prep, scenario_controller(prep)?)
+    }
+
+    /// Load a scenario file or embedded name (as `arns run` takes it) with its controller.
+    pub fn load(catalog: &Catalog, scenario: &str) -> Result<Self, SimError> {
+        Self::new(&Prepared::load(catalog, scenario)?)
+    }
+
+    /// A scenario given as JSON text, with its controller.
+    pub fn from_json(catalog: &Catalog, json: &str) -> Result<Self, SimError> {
+        Self::new(&Prepared::from_json(catalog, json)?)
+    }
+
+    /// The scenario with a controller of the caller's (the scenario's `controller` field is
+    /// ignored), at step 0. The controller must be at rest: [`Simulation::reset`] returns to
+    /// a copy of it as given here.
+    pub fn with_controller(
+        prep: &Prepared,
+        controller: Box<dyn Controller>,
+    ) -> Result<Self, SimError> {
+        let sc = &prep.scenario;
+        let mut data = Data::new(prep.model.clone()).map_err(start_error)?;
+        if let Some(k) = prep.keyframe {
+            data.reset_to_keyframe(k).map_err(start_error)?;
+        }
+        let sensor = TissueSensor::new(
+            &prep.model,
+            &sc.robot.tissue_geoms,
+            prep.dof_adr.clone(),
+            sc.robot.default_object_radius_m,
+            &prep.origin_name,
+        )
+        .map_err(start_error)?;
+        let script = Script::new(sc, &prep.model, &prep.origin_name).map_err(start_error)?;
+        let n = prep.n_joints();
+        let thermal = ThermalSensor::new(sc.thermal_sensor, sc.timestep_s);
+        let state = LoopState {
+            k: 0,
+            fired: script.fired(),
+            events: EventTracker::new(sc.events.len()),
+            t_ac: thermal.t_ac(),
+            thermal,
+            script,
+            q: vec![0.0; n],
+            qdot: vec![0.0; n],
+            sample: ContactSample::default(),
+            contacts: vec![ContactStimulus::new(FINGERTIP_PATCH, n)],
+            n_contacts: 0,
+            measured: (0.0, 0.0),
+            force_in_world: [0.0; 3],
+            divergence_counts: DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w)),
+            ended: None,
+        };
+        let mut sim = Simulation {
+            e_star: arns_core::tissue::Tissue::new(&sc.arns.tissue).effective_modulus_pa(),
+            prep: prep.clone(),
+            data,
+            controller,
+            sensor,
+            state,
+            initial: None,
+        };
+        sim.initial = Some(Box::new(sim.snapshot()?));
+        Ok(sim)
+    }
+
+    /// Advance one control step (see the module doc).
+    pub fn step(&mut self) -> Result<StepOutcome<'_>, SimError> {
+        if let Some(status) = &self.state.ended {
+            return Err(SimError::Ended(status.clone()));
+        }
+        let dt = self.prep.scenario.timestep_s;
+        let st = &mut self.state;
+        let (k, t) = (st.k, st.k as f64 * dt);
+        st.events.list.clear();
+        st.script.apply(t, dt, &mut self.data, &mut st.fired);
+        if st.fired.reset {
+            self.controller.reset();
+        }
+        let fail = |st: &mut LoopState, source: mujoco::Error| {
+            st.ended = Some(Status::Failed {
+                t,
+                message: source.to_string(),
+            });
+            SimError::MuJoCo { t, source }
+        };
+        if let Err(e) = self.data.step1() {
+            return Err(fail(st, e));
+        }
+        st.sample = match self.sensor.sample(&self.data) {
+            Ok(s) => s,
+            Err(e) => return Err(fail(st, e)),
+        };
+        st.read_robot(&self.data, &self.prep);
+        let ambient = self.prep.scenario.thermal_sensor.ambient_celsius;
+        let touching = st.sample.in_contact.then(|| {
+            st.script
+                .temperature_of(st.sample.object_body)
+                .unwrap_or(ambient)
+        });
+        st.t_ac = st.thermal.step(touching);
+        st.fill_contacts(&self.sensor, dt);
+        let input = ControllerInput {
+            t_s: t,
+            q: &st.q,
+            qdot: &st.qdot,
+            mass: &self.sensor.mass,
+            gravity_torque: &self.sensor.gravity,
+            contacts: &st.contacts[..st.n_contacts],
+            t_ac_counts: st.t_ac,
+        };
+        let out = self.controller.step(&input);
+        if let Err(e) = check_output(out, st.q.len()) {
+            st.ended = Some(Status::Failed {
+                t,
+                message: e.to_string(),
+            });
+            return Err(e);
+        }
+        let tau_finite = out.tau.iter().all(|x| x.is_finite());
+        let ctrl = self.data.ctrl_mut();
+        for (i, &a) in self.prep.actuator_ids.iter().enumerate() {
+            ctrl[a] = if tau_finite { out.tau[i] } else { 0.0 };
+        }
+        if let Err(e) = self.data.step2() {
+            return Err(fail(st, e));
+        }
+        let (force_n, stress_pa, force_w) = self.sensor.forces(&self.data, &st.sample, self.e_star);
+        st.measured = (force_n, stress_pa);
+        st.force_in_world = force_w;
+        st.events
+            .after_step(k, t, &mut st.fired, st.sample.in_contact, out);
+        st.check_divergence(&self.data, k, t, tau_finite);
+        st.k += 1;
+        let st = &self.state;
+        Ok(StepOutcome {
+            record: st.record(k, t, out, &self.data),
+            events: &st.events.list,
+            ended: st.ended.as_ref(),
+        })
+    }
+
+    /// Queue a script action (move or press a mocap body, launch a joint, set a body's
+    /// temperature, reset, note) for the next step, as if a scenario event were due then.
+    /// Its values are validated and its names resolved now (errors name the JSON path
+    /// `action.<kind>.<field>`).
+    pub fn act(&mut self, action: &Action) -> Result<(), SimError> {
+        let st = &mut self.state;
+        st.script
+            .inject(action, &self.prep.model, "script action")?;
+        let pending = st.script.pending();
+        st.fired.labels.reserve(pending);
+        st.events.list.reserve(pending);
+        Ok(())
+    }
+
+    /// Copy the whole state: MuJoCo's data, the controller, the script's progress, the
+    /// thermal sensor, the event tracking.
+    pub fn snapshot(&self) -> Result<Snapshot, SimError> {
+        Ok(Snapshot {
+            data: self.data.try_clone().map_err(start_error)?,
+            controller: self.controller.clone_box(),
+            state: self.state.clone(),
+        })
+    }
+
+    /// Go back to a snapshot of this simulation (or of a [`Simulation::snapshot`] of one
+    /// sharing its model, e.g. taken before); the snapshot stays usable.
+    pub fn restore(&mut self, snapshot: &Snapshot) -> Result<(), SimError> {
+        self.data.copy_from(&snapshot.data).map_err(|e| match e {
+            mujoco::Error::ModelMismatch => SimError::ForeignSnapshot,
+            other => start_error(other),
+        })?;
+        self.controller = snapshot.controller.clone_box();
+        self.state.clone_from(&snapshot.state);
+        Ok(())
+    }
+
+    /// Back to the scenario's start (step 0, the controller as built).
+    pub fn reset(&mut self) -> Result<(), SimError> {
+        let initial = self
+            .initial
+            .take()
+            .ok_or_else(|| start_error("no initial state"))?;
+        let res = self.restore(&initial);
+        self.initial = Some(initial);
+        res
+    }
+
+    /// The prepared scenario.
+    pub fn prepared(&self) -> &Prepared {
+        &self.prep
+    }
+
+    /// The MuJoCo model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.prep.model
+    }
+
+    /// MuJoCo's data after the latest step (read-only: change the world with
+    /// [`Simulation::act`]).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// The controller in the loop.
+    pub fn controller(&self) -> &dyn Controller {
+        self.controller.as_ref()
+    }
+
+    /// The contact stimuli the controller received in the latest step (deepest first).
+    pub fn contacts(&self) -> &[ContactStimulus] {
+        &self.state.contacts[..self.state.n_contacts]
+    }
+
+    /// The tissue sensor's reading of the latest step (after `mj_step1`).
+    pub fn contact_sample(&self) -> &ContactSample {
+        &self.state.sample
+    }
+
+    /// T_AC of the latest step, counts.
+    pub fn t_ac_counts(&self) -> f64 {
+        self.state.t_ac
+    }
+
+    /// Steps done so far (the next step's index k).
+    pub fn steps_done(&self) -> u64 {
+        self.state.k
+    }
+
+    /// Simulated time of the next step, k·T_s, s.
+    pub fn time_s(&self) -> f64 {
+        self.state.k as f64 * self.prep.scenario.timestep_s
+    }
+
+    /// How the simulation ended, if it did (divergence or failure).
+    pub fn ended(&self) -> Option<&Status> {
+        self.state.ended.as_ref()
+    }
+
+    /// MuJoCo warnings raised so far (name, count), those with a non-zero count.
+    pub fn mujoco_warnings(&self) -> Vec<(String, i32)> {
+        self.data
+            .warnings()
+            .into_iter()
+            .map(|(w, c)| (format!("{w:?}"), c))
+            .filter(|(_, c)| *c > 0)
+            .collect()
+    }
+}
+
+/// Every vector of a controller's output has one entry per joint.
+fn check_output(out: &Output, n: usize) -> Result<(), SimError> {
+    let lens = [
+        ("tau", out.tau.len()),
+        ("q_d", out.q_d.len()),
+        ("k_d", out.k_d.len()),
+        ("tau_ff", out.tau_ff.len()),
+    ];
+    match lens.into_iter().find(|&(_, len)| len != n) {
+        Some((field, got)) => Err(SimError::ControllerOutput {
+            field,
+            got,
+            expected: n,
+        }),
+        None => Ok(()),
+    }
+}
+
+impl LoopState {
+    fn read_robot(&mut self, data: &Data, prep: &Prepared) {
+        let (qpos, qvel) = (data.qpos(), data.qvel());
+        for i in 0..self.q.len() {
+            self.q[i] = qpos[prep.qpos_adr[i]];
+            self.qdot[i] = qvel[prep.dof_adr[i]];
+        }
+    }
+
+    /// This step's stimuli from the sensor's sample (one patch: at most one stimulus).
+    fn fill_contacts(&mut self, sensor: &TissueSensor, dt: f64) {
+        let s = &self.sample;
+        let c = &mut self.contacts[0];
+        let prev_depth = if self.n_contacts > 0 { c.depth_m } else { 0.0 };
+        if !s.in_contact {
+            self.n_contacts = 0;
+            return;
+        }
+        c.depth_m = s.depth_m;
+        c.depth_rate_m_per_s = (s.depth_m - prev_depth) / dt;
+        (c.force_n, c.stress_pa) = self.measured;
+        c.object_radius_m = s.object_radius_m;
+        c.point_in_world = s.point_in_world;
+        c.normal = s.u_c;
+        c.jacobian.copy_from(&sensor.jacobian);
+        c.object_body = s.object_body;
+        self.n_contacts = 1;
+    }
+
+    /// Divergence: a MuJoCo warning that means the simulated state or the commanded law is
+    /// no longer the one integrated (BADQACC/BADQVEL/BADQPOS: MuJoCo reset the state after an
+    /// unstable or non-finite value; BADCTRL: a torque beyond 1e10, so MuJoCo zeroed every
+    /// ctrl), or any non-finite state/torque.
+    fn check_divergence(&mut self, data: &Data, k: u64, t: f64, tau_finite: bool) {
+        let raised = DIVERGENCE_WARNINGS
+            .iter()
+            .zip(&mut self.divergence_counts)
+            .find_map(|((w, what), count)| {
+                let now = data.warning_count(*w);
+                let was = std::mem::replace(count, now);
+                (now > was).then_some(*what)
+            });
+        let state_finite = data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite());
+        if raised.is_none() && state_finite && tau_finite {
+            return;
+        }
+        let reason = match raised {
+            Some(what) => format!("MuJoCo reported {what}"),
+            None if !tau_finite => "non-finite joint torque".to_owned(),
+            None => "non-finite joint position or velocity".to_owned(),
+        };
+        let text = format!("diverged: {reason}");
+        self.events.push(k, t, EventKind::Warning(text));
+        self.ended = Some(Status::Diverged { t, reason });
+    }
+
+    fn record<'a>(&'a self, k: u64, t: f64, out: &'a Output, data: &'a Data) -> StepRecord<'a> {
+        let s = &out.spikes;
+        let (force_n, stress_pa) = self.measured;
+        StepRecord {
+            step: k,
+            t_s: t,
+            depth_m: self.sample.depth_m,
+            force_n,
+            stress_pa,
+            t_ac: self.t_ac,
+            p_sigma: s[SpikeChannel::P],
+            r_delta: s[SpikeChannel::R],
+            r_eff: out.r_eff,
+            r_v: s[SpikeChannel::Rv],
+            xi: s[SpikeChannel::Xi],
+            pain_class: out.pain.as_number(),
+            thermal_class: out.thermal.as_number(),
+            q: &self.q,
+            q_d: out.q_d.as_slice(),
+            k_d: out.k_d.as_slice(),
+            tau_ff: out.tau_ff.as_slice(),
+            tau: out.tau.as_slice(),
+            saturated: out.saturated,
+            contact: self.sample.in_contact.then_some(ContactViz {
+                point_in_world: self.sample.point_in_world,
+                force_in_world: self.force_in_world,
+            }),
+            xpos: data.xpos(),
+            xquat: data.xquat(),
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! No control step allocates: `Simulation::step` on finger-press, ordinary steps and steps
+//! with events alike (scripted labels, contact begins/lost, pain-class transitions), and a
+//! restored snapshot steps without allocating too. Its own test binary, with a counting
+//! global allocator and one test, so no other test's allocations are counted.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use harness::Simulation;
+
+mod common;
+
+struct Counting;
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Steps `sim` to its scenario's end; returns (steps, allocating steps as (step, count),
+/// steps with events, transitions seen).
+fn step_counting(sim: &mut Simulation, steps: u64) -> (u64, Vec<(u64, u64)>, u64, u64) {
+    let (mut done, mut allocating, mut event_steps, mut transitions) = (0, Vec::new(), 0, 0);
+    while sim.steps_done() < steps {
+        let before = ALLOCS.load(Ordering::Relaxed);
+        let out = sim.step().expect("step");
+        let d = ALLOCS.load(Ordering::Relaxed) - before;
+        let k = out.record.step;
+        if !out.events.is_empty() {
+            event_steps += 1;
+        }
+        transitions += out
+            .events
+            .iter()
+            .filter(|e| matches!(e.kind, harness::record::EventKind::Transition { .. }))
+            .count() as u64;
+        if d > 0 {
+            allocating.push((k, d));
+        }
+        done += 1;
+    }
+    (done, allocating, event_steps, transitions)
+}
+
+#[test]
+fn no_step_allocates_events_and_restored_snapshots_included() {
+    // 9.5 s: the move, the light press with I → II → I, the start of the moderate one.
+    let prep = common::prepared("finger-press", Some(9.5));
+    let steps = prep.scenario.steps();
+    let mut sim = Simulation::new(&prep).expect("simulation");
+    let (done, allocating, event_steps, transitions) = step_counting(&mut sim, 2300);
+    let snap = sim.snapshot().expect("snapshot");
+    let (more, allocating_2, event_steps_2, transitions_2) = step_counting(&mut sim, steps);
+    assert_eq!(done + more, steps);
+    assert!(
+        event_steps + event_steps_2 >= 5 && transitions + transitions_2 >= 2,
+        "the run must include event steps and transitions ({event_steps}+{event_steps_2} \
+         event steps, {transitions}+{transitions_2} transitions)"
+    );
+    assert!(
+        allocating.is_empty() && allocating_2.is_empty(),
+        "steps that allocated (step, allocations): {allocating:?} {allocating_2:?}"
+    );
+    sim.restore(&snap).expect("restore");
+    let (_, allocating_3, _, _) = step_counting(&mut sim, steps);
+    assert!(
+        allocating_3.is_empty(),
+        "steps after restore that allocated: {allocating_3:?}"
+    );
+}

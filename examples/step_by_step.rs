@@ -1,0 +1,71 @@
+//! Step a simulation by hand: the embedded `finger-press` scene without its presses, the
+//! finger brought to its start position by the scenario's first event, then one press of our
+//! own given as a script action between two steps; the pain class is printed as it changes.
+//!
+//! Run: `cargo run --release --example step_by_step`
+
+use arns::CATALOG;
+use harness::prepare::Prepared;
+use harness::record::{pain_class_label, Channel, EventKind};
+use harness::scenario::Action;
+use harness::Simulation;
+
+fn main() -> anyhow::Result<()> {
+    let mut loaded = CATALOG.load_scenario("finger-press")?;
+    // Keep the move of the finger to its start position (0.2–1.2 s), drop the presses.
+    loaded.scenario.events.truncate(1);
+    let prep = Prepared::new(&CATALOG, loaded)?;
+    let mut sim = Simulation::new(&prep)?;
+    let dt = prep.scenario.timestep_s;
+    // Steps until `t_end` (s), printing notes and pain transitions; returns the pain class.
+    let step_until = |sim: &mut Simulation, t_end: f64| -> anyhow::Result<u8> {
+        let mut class = 1;
+        while sim.time_s() < t_end - 0.5 * dt {
+            let out = sim.step()?;
+            class = out.record.pain_class;
+            for ev in out.events {
+                match &ev.kind {
+                    EventKind::Transition {
+                        channel: Channel::Mechanical,
+                        from,
+                        to,
+                    } => println!(
+                        "t = {:6.3} s  pain {} → {}  (depth {:.3} mm, force {:.2} N)",
+                        ev.t_s,
+                        pain_class_label(*from),
+                        pain_class_label(*to),
+                        out.record.depth_m * 1e3,
+                        out.record.force_n
+                    ),
+                    EventKind::Note(text) => println!("t = {:6.3} s  {text}", ev.t_s),
+                    _ => {}
+                }
+            }
+        }
+        Ok(class)
+    };
+    step_until(&mut sim, 1.3)?;
+    // Press to the scenario's second (moderate) press position along +x in 0.15 s, hold 1 s,
+    // release in 0.8 s back to where the finger is now.
+    let at = &sim.data().mocap_pos()[..3];
+    println!(
+        "t = {:6.3} s  finger at x = {:.5} m; pressing",
+        sim.time_s(),
+        at[0]
+    );
+    sim.act(&Action::Press {
+        body: "finger".into(),
+        to_m: [-0.71318, 0.0, 0.72463],
+        approach_s: 0.15,
+        hold_s: 1.0,
+        release_s: 0.8,
+    })?;
+    let class = step_until(&mut sim, 10.0)?;
+    println!(
+        "t = {:6.3} s  {} steps done, pain class {}",
+        sim.time_s(),
+        sim.steps_done(),
+        pain_class_label(class)
+    );
+    Ok(())
+}
