@@ -280,8 +280,9 @@ pub struct Simulation {
     state: LoopState,
     /// Effective tissue/object modulus E* for the Hertz stress, Pa.
     e_star: f64,
-    /// The state at step 0, for [`Simulation::reset`].
-    initial: Option<Box<Snapshot>>,
+    /// The controller and loop state at step 0, for [`Simulation::reset`] (MuJoCo's state
+    /// at step 0 is the keyframe's: no second `mjData` is kept).
+    initial: Box<(Box<dyn Controller>, LoopState)>,
 }
 
 const _: () = {
@@ -374,17 +375,15 @@ impl Simulation {
             divergence_counts: DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w)),
             ended: None,
         };
-        let mut sim = Simulation {
+        Ok(Simulation {
             e_star: arns_core::tissue::Tissue::new(&sc.arns.tissue).effective_modulus_pa(),
             prep: prep.clone(),
             data,
+            initial: Box::new((controller.clone_box(), state.clone())),
             controller,
             sensor,
             state,
-            initial: None,
-        };
-        sim.initial = Some(Box::new(sim.snapshot()?));
-        Ok(sim)
+        })
     }
 
     /// Advance one control step (see the module doc).
@@ -499,15 +498,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// Back to the scenario's start (step 0, the controller as built).
+    /// Back to the scenario's start: MuJoCo's data reset to the keyframe (or the model's
+    /// default state), the controller and the script as built.
     pub fn reset(&mut self) -> Result<(), SimError> {
-        let initial = self
-            .initial
-            .take()
-            .ok_or_else(|| start_error("no initial state"))?;
-        let res = self.restore(&initial);
-        self.initial = Some(initial);
-        res
+        match self.prep.keyframe {
+            Some(k) => self.data.reset_to_keyframe(k).map_err(start_error)?,
+            None => self.data.reset(),
+        }
+        self.controller = self.initial.0.clone_box();
+        self.state.clone_from(&self.initial.1);
+        Ok(())
     }
 
     /// The prepared scenario.
