@@ -446,10 +446,10 @@ fn cases() -> Vec<Case> {
         ),
         json_case(
             "event-unknown-joint",
-            "`set_joint_velocity` of the joint `elbow`, which the model lacks",
+            "`launch` of the joint `elbow`, which the model lacks",
             fig5(),
-            |v| v["events"][0]["action"]["set_joint_velocity"]["joint"] = "elbow".into(),
-            &["events[0].action.set_joint_velocity.joint", "elbow"],
+            |v| v["events"][0]["action"]["launch"]["joint"] = "elbow".into(),
+            &["events[0].action.launch.joint", "elbow"],
         ),
         json_case(
             "event-below-absolute-zero",

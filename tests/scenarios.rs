@@ -188,7 +188,8 @@ fn finger_taps_raise_xi_and_stiffen_kd_until_contact_is_lost() {
 
 #[test]
 fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
-    // Fig. 5 (0.4 m/s): δ_max ≈ 1.26 mm (Hertz, docs/calibration.md), r_max ≈ 10.
+    // Fig. 5, first impact (0.40 m/s): δ_max ≈ 1.26 mm (Hertz, docs/calibration.md; 1.28 mm in
+    // the upright rig, which also carries the object's weight), r_max ≈ 10.
     let (s5, h5, rows5) = run_with_csv("paper-fig5");
     assert!(
         (s5.peak.depth_m - 1.264e-3).abs() / 1.264e-3 < 0.05,
@@ -215,6 +216,79 @@ fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
     let tff = col(&h9, "tauff_1");
     assert!(rows9.iter().map(|row| row[tff]).fold(0.0, f64::min) < -10.0);
     assert!(rows9.iter().all(|row| row[tff] <= 0.0));
+}
+
+/// One impact of a trace: first and last step with depth > 0, peak depth, ξ before and after.
+#[derive(Debug)]
+struct Impact {
+    start_s: f64,
+    peak_m: f64,
+    xi_before: f64,
+    xi_after: f64,
+}
+
+/// Impacts of a trace: an impact ends once the depth has stayed 0 for at least 1 ms; the
+/// last one may not end (the object rests on the robot).
+fn impacts(h: &[String], rows: &[Vec<f64>]) -> (Vec<Impact>, bool) {
+    let (t, d, xi) = (col(h, "t"), col(h, "depth_m"), col(h, "xi"));
+    let dt = rows[1][t] - rows[0][t];
+    let mut out: Vec<Impact> = Vec::new();
+    let (mut open, mut free_s) = (false, 0.0);
+    for (k, row) in rows.iter().enumerate() {
+        if row[d] > 0.0 {
+            if !open {
+                let xi_before = if k > 0 { rows[k - 1][xi] } else { 0.0 };
+                out.push(Impact {
+                    start_s: row[t],
+                    peak_m: 0.0,
+                    xi_before,
+                    xi_after: 0.0,
+                });
+                open = true;
+            }
+            let last = out.last_mut().expect("open impact");
+            last.peak_m = last.peak_m.max(row[d]);
+            last.xi_after = row[xi];
+            free_s = 0.0;
+        } else if open {
+            free_s += dt;
+            if free_s >= 1e-3 - 1e-12 {
+                open = false;
+            }
+        }
+    }
+    (out, open)
+}
+
+#[test]
+fn fig5_gives_a_single_contact_then_a_repetitive_decaying_impact() {
+    let (_s, h, rows) = run_with_csv("paper-fig5");
+    let (imp, rests) = impacts(&h, &rows);
+    assert!(rests, "the object must end resting on the robot");
+    let bounces = &imp[..imp.len() - 1];
+    assert!(
+        bounces.len() >= 3,
+        "at least 3 impacts before the object rests: {imp:?}"
+    );
+    for w in imp.windows(2) {
+        assert!(w[1].peak_m < w[0].peak_m, "peak depth must decrease: {w:?}");
+    }
+    let gaps: Vec<f64> = imp
+        .windows(2)
+        .map(|w| w[1].start_s - w[0].start_s)
+        .collect();
+    for g in gaps.windows(2).take(5) {
+        assert!(
+            g[1] < g[0],
+            "the first gaps between impacts must shrink: {gaps:?}"
+        );
+    }
+    for i in &imp {
+        assert!(
+            i.xi_after > i.xi_before,
+            "ξ must rise at each impact: {i:?}"
+        );
+    }
 }
 
 #[test]

@@ -371,7 +371,7 @@ fn fig5(tr: &Trace) -> Figure {
         if i == 0 {
             full.heading = Some("whole run".into());
             z.heading = Some(format!(
-                "zoom on the impact ({:.1} ms of contact)",
+                "zoom on the first impact ({:.1} ms of contact)",
                 contact_s * 1e3
             ));
         }
@@ -383,7 +383,7 @@ fn fig5(tr: &Trace) -> Figure {
     }
     Figure {
         title: "Fig. 5 (Kuehn & Haddadin 2017): cumulated spike signals r, r_v, p, ξ".into(),
-        subtitle: "1-DoF rig, scenario paper-fig5: object (4.5 kg, r_c = 0.1 m) hits the resting robot at v_c = 0.4 m/s"
+        subtitle: "upright 1-DoF rig, scenario paper-fig5: the object (4.5 kg, r_c = 0.1 m) falls on the resting robot at v_c = 0.4 m/s and bounces until it rests on it"
             .into(),
         size: (1600, 1300),
         rows,
