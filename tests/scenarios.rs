@@ -216,6 +216,30 @@ fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
     let tff = col(&h9, "tauff_1");
     assert!(rows9.iter().map(|row| row[tff]).fold(0.0, f64::min) < -10.0);
     assert!(rows9.iter().all(|row| row[tff] <= 0.0));
+    assert_eq!(rows9.last().expect("rows")[tff], 0.0);
+}
+
+/// Eq. (25) with this rig's own maxima keeps the pain force within f_p,max = 100 N: its peak
+/// (τ_p follows f_p up, J_c = ±1 on the rig) between 0.8 and 1.05 f_p,max, and each of the
+/// r and r_v parts at most 0.55 f_p,max, with both gains and no clamp.
+#[test]
+fn fig9_pain_force_stays_within_f_p_max() {
+    let loaded = common::load("paper-fig9");
+    let gains = loaded.scenario.arns.control.classes[1].k_tau;
+    let (k_r, k_rv) = (gains[arns_core::Channel::R], gains[arns_core::Channel::Rv]);
+    assert!(k_r > 0.0 && k_rv > 0.0, "both gains on");
+    let (_s, h, rows) = run_with_csv("paper-fig9");
+    let (tff, r, rv) = (col(&h, "tauff_1"), col(&h, "r_delta"), col(&h, "r_v"));
+    let f_p_max = 100.0;
+    let peak = rows.iter().map(|row| -row[tff]).fold(0.0, f64::max);
+    assert!(
+        (0.8 * f_p_max..=1.05 * f_p_max).contains(&peak),
+        "max |f_p| = {peak} N"
+    );
+    let r_part = rows.iter().map(|row| k_r * row[r]).fold(0.0, f64::max);
+    let rv_part = rows.iter().map(|row| k_rv * row[rv]).fold(0.0, f64::max);
+    assert!(r_part <= 0.55 * f_p_max, "r part {r_part} N");
+    assert!(rv_part <= 0.55 * f_p_max, "r_v part {rv_part} N");
 }
 
 /// One impact of a trace: first and last step with depth > 0, peak depth, ξ before and after.

@@ -588,7 +588,7 @@ fn fig9(traces: &BTreeMap<String, Trace>) -> Result<Figure, Failure> {
     rows.push(vec![all]);
     Ok(Figure {
         title: "Fig. 9 (Kuehn & Haddadin 2017): contribution of r(δ) and r_v to τ_p".into(),
-        subtitle: "1-DoF rig, paper-fig9 gains (r_max = 16, r_v,max = 2200 1/s, f_p,max = 100 N, τ''_r = 50 N/s²); one run per collision, object at 0.5 m/s; τ_p < 0 pushes the robot away"
+        subtitle: "1-DoF rig, paper-fig9 gains (Eq. (25) with this rig's r_max = 14.25, r_v,max = 5060 1/s; f_p,max = 100 N, τ''_r = 50 N/s²); one run per collision, object at 0.5 m/s; τ_p < 0 pushes the robot away"
             .into(),
         size: (1600, 1450),
         rows,

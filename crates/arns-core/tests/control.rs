@@ -233,6 +233,47 @@ fn tau_p_decays_by_double_integral_to_exactly_zero() {
     );
 }
 
+/// The τ_p hand-off: τ_p rises with f_p, holds through the unloading and after contact loss
+/// falls only at τ̈_r, one decay from the peak: τ = τ_peak − τ̈_r T_s² (1 + 2 + … + n) n steps
+/// into the decay, contact loss included; f_p pairs r at the instant of r_v.
+#[test]
+fn tau_p_falls_only_at_the_recovery_rate_from_its_peak() {
+    let mut cfg = rig();
+    for g in &mut cfg.control.classes[1..] {
+        g.k_q = Default::default();
+        g.k_k = Default::default();
+        g.k_tau = k_tau_from_maxima(16.0, 1e12, 100.0);
+        g.tau_recovery_accel_nm_per_s2 = PerJoint::Uniform(50.0);
+    }
+    let tissue = arns_core::tissue::Tissue::new(&cfg.tissue);
+    let r = |mm: f64| tissue.depth_count(mm * 1e-3, 0.1);
+    let (k_r, k_rv) = (100.0 / 32.0, 100.0 / 2e12);
+    let rig = Rig::new();
+    let mut a = Nervous::new(&cfg, 1, &[0.0], 1e-3).unwrap();
+    let mut last = 0.0;
+    for i in 1..=15 {
+        last = rig.step(&mut a, 0.1e-3 * i as f64, 0.0).tau_ff[0];
+    }
+    let peak = k_r * 0.5 * (r(1.5) + r(1.4)) + k_rv * (r(1.5) - r(1.4)) / 1e-3;
+    assert!(
+        (last - peak).abs() < 1e-9,
+        "τ_p at the deepest step {last}, expected {peak}"
+    );
+    let mut i = 0;
+    for d in (1..=14).rev().map(|j| 0.1e-3 * j as f64).chain([0.0; 10]) {
+        let t = rig.step(&mut a, d, 0.0).tau_ff[0];
+        i += 1;
+        // The first step back (1.4 mm after 1.5 mm) pairs the same two samples as the peak
+        // step: the decay starts one step later.
+        let n = i - 1;
+        let expected = peak - 50.0 * 1e-6 * (n * (n + 1) / 2) as f64;
+        assert!(
+            (t - expected).abs() < 1e-9,
+            "step {i} after the peak (depth {d} m): τ_p {t}, expected {expected}"
+        );
+    }
+}
+
 #[test]
 fn saturation_clamps_and_counts() {
     let mut cfg = ArnsConfig::default();

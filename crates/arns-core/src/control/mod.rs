@@ -25,6 +25,25 @@
 //! K_d: Eq. (19)'s integral is clamped to [0, ΔK_max] (anti-windup), so K_d ≤ K_max and the
 //! relaxation starts from where K_d is. τ_p: double integral of τ̈_r down to exactly 0.
 //!
+//! # τ_p hand-off (Eq. (23))
+//! Eq. (23) drives τ_p = J_cᵀ f_p while the stimulus lasts and lets it decay with the
+//! constant deceleration τ̈_r once the stimulus is gone (t'). Read literally, the value handed
+//! to the recovery is f_p of the last in-contact sample, and that depends on the sample time:
+//! r(δ) and r_v = |Δr|/T_s both vanish with δ → 0 in continuous time (r ∝ δ², ṙ ∝ δ δ̇), so
+//! the last sample holds a residual that scales with T_s (−3.7, −44.6, −89.3 N at T_s = 0.1,
+//! 0.5, 1 ms in paper-fig9), and the recovery only decays that residual. Here τ_p follows
+//! f_p while |f_p| grows (or changes side) and, whenever f_p falls faster, τ_p falls by the
+//! recovery branch instead — during the contact's unloading as after t' — restarting from each
+//! new maximum; it never falls below f_p on the same side. The recovery thus starts from the
+//! contact's peak pain force, a value that converges as T_s → 0, and Eq. (23)'s τ̈_r sets how
+//! long the push lasts after the collision (paper-fig9: ≈ 1.8 s from the ≈ 83 N peak at
+//! 50 N/s²), which is what the recovery rates are for ("the decaying rates decrease, i.e. the
+//! time period of recovering grows with order of pain class"). With τ̈_r = 0 τ_p holds its peak
+//! until the stimulus grows again.
+//!
+//! f_p itself pairs r_v, a backward difference, with p, r and ξ at the same instant
+//! ([`paired_with_rate`]), so that its peak converges at O(T_s²).
+//!
 //! # τ_comp (Eq. (24))
 //! Active only in class I and while in contact; integrates from t_c and is cleared at
 //! contact loss (it balanced that contact). The paper's `W ∫(q − q(t_c)) dt` with W > 0 would
@@ -47,6 +66,20 @@ pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState
     k[Channel::R] = f_p_max_n / (2.0 * r_max);
     k[Channel::Rv] = f_p_max_n / (2.0 * r_v_max);
     k
+}
+
+/// s as f_p reads it: r_v = |r_k − r_{k−1}| / T_s is the rate at t_k − T_s/2, so p, r and ξ
+/// are taken at that instant too, as (s_k + s_{k−1}) / 2. Pairing r_k with that r_v instead
+/// lags one behind the other by T_s/2 and moves the peak of f_p by O(T_s): 81.7, 82.1, 82.9,
+/// 85.0 N at T_s = 0.05, 0.1, 0.2, 0.5 ms in paper-fig9, against 81.32, 81.33, 81.31, 80.97 N
+/// paired.
+pub fn paired_with_rate(s: &SpikeState, prev: &SpikeState) -> SpikeState {
+    let mut m = SpikeState::ZERO;
+    for c in [Channel::P, Channel::R, Channel::Xi] {
+        m[c] = 0.5 * (s[c] + prev[c]);
+    }
+    m[Channel::Rv] = s[Channel::Rv];
+    m
 }
 
 /// The mass matrix was not symmetric positive definite (or the eigen-solver did not converge).
@@ -266,6 +299,8 @@ pub struct PainController {
     dk_speed: DVector<f64>,
     tau_p: DVector<f64>,
     tau_p_speed: DVector<f64>,
+    /// s of the previous controller step, to pair r with r_v in f_p.
+    prev_s: SpikeState,
     comp_int: DVector<f64>,
     q_tc: DVector<f64>,
     comp_active: bool,
@@ -323,6 +358,7 @@ impl PainController {
             dk_speed: z(),
             tau_p: z(),
             tau_p_speed: z(),
+            prev_s: SpikeState::ZERO,
             comp_int: z(),
             q_tc: z(),
             comp_active: false,
@@ -465,7 +501,8 @@ impl PainController {
         if onset {
             self.q_rec_speed.fill(0.0);
             self.dk_speed.fill(0.0);
-            self.tau_p_speed.fill(0.0);
+            // τ_p's recovery speed is not reset here: it restarts only when the drive takes
+            // over (a new maximum), so a light touch during the decay does not slow it.
         }
         let g = &self.classes[ci];
         // dir = J_cᵀ u_c: joint direction that moves the contact point along +u_c.
@@ -520,25 +557,33 @@ impl PainController {
         for j in 0..n {
             self.k_d[j] = (self.k_ref[j] + self.dk[j]).min(self.k_max[j]);
         }
-        // --- τ_p, Eqs. (21)–(23).
-        if engaged {
-            // f_p = (k_τ·s) u_c; τ_p = J_cᵀ f_p (pushes the robot along +u_c, away).
-            let kt = g.k_tau.dot(inp.s);
-            for j in 0..n {
-                self.tau_p[j] = kt * self.dir[j];
-            }
+        // --- τ_p, Eqs. (21)–(23): rises with the stimulus at once, falls only by the
+        // recovery branch's constant deceleration τ̈_r (see the module doc, "τ_p hand-off").
+        let kt = if engaged {
+            g.k_tau.dot(&paired_with_rate(inp.s, &self.prev_s))
         } else {
-            for j in 0..n {
-                let t = self.tau_p[j];
-                if t != 0.0 {
-                    self.tau_p_speed[j] += g.tau_acc[j] * dt;
-                    let mag = t.abs() - self.tau_p_speed[j] * dt;
-                    if mag <= 0.0 {
-                        self.tau_p[j] = 0.0;
-                        self.tau_p_speed[j] = 0.0;
-                    } else {
-                        self.tau_p[j] = t.signum() * mag;
-                    }
+            0.0
+        };
+        self.prev_s = *inp.s;
+        for j in 0..n {
+            // f_p = (k_τ·s) u_c; J_cᵀ f_p pushes the robot along +u_c, away.
+            let drive = if engaged { kt * self.dir[j] } else { 0.0 };
+            let t = self.tau_p[j];
+            let same_side = drive * t >= 0.0;
+            if same_side && drive.abs() >= t.abs() {
+                self.tau_p[j] = drive;
+                self.tau_p_speed[j] = 0.0;
+            } else {
+                self.tau_p_speed[j] += g.tau_acc[j] * dt;
+                let mag = t.abs() - self.tau_p_speed[j] * dt;
+                let floor = if same_side { drive.abs() } else { 0.0 };
+                if mag > floor {
+                    self.tau_p[j] = t.signum() * mag;
+                } else if floor > 0.0 {
+                    self.tau_p[j] = drive;
+                } else {
+                    self.tau_p[j] = 0.0;
+                    self.tau_p_speed[j] = 0.0;
                 }
             }
         }

@@ -12,8 +12,9 @@
 //! - **Depth beyond the tissue**: there are no aRNs below b_t, so r(δ) = r(b_t) for δ ≥ b_t;
 //!   the Hertz force/energy (used only by ξ) are likewise evaluated at min(δ, b_t), which also
 //!   keeps them finite for absurd depths.
-//! - **Eq. (5)**: δ* = min(c_e δ, b_t) — continuous, monotone, and equal to the paper's
-//!   "c_e δ while δ ≤ b_i/2, then b_i" for the outermost layer with c_e = 2.
+//! - **Eq. (5)**: δ* = min(c_e δ, b_t) — continuous and monotone, but *not* the paper's
+//!   per-layer "c_e δ while δ ≤ b_i/2, then b_i": on (b1/2, b1] the paper gives δ* = b1 and
+//!   this reading 2δ (p at 4.5 mm, r_c = 0.1 m: 189.6 here, 128.3 per layer).
 //! - **Eq. (4)**: its third case uses V_3 (the paper's V_2 is a typo), so p(σ) = r(δ*).
 
 use crate::config::TissueConfig;
