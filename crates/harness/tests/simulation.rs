@@ -250,3 +250,28 @@ fn a_snapshot_of_another_simulation_is_refused() {
     a.restore(&c.snapshot().expect("snapshot"))
         .expect("same model");
 }
+
+#[test]
+fn a_scenario_given_as_json_text_runs_and_bad_text_names_it() {
+    let mut loaded = common::load("finger-press", Some(0.5));
+    loaded.scenario.events.truncate(1);
+    let json = serde_json::to_string(&loaded.scenario).expect("json");
+    let mut sim = Simulation::from_json(&common::FILES, &json).expect("from JSON");
+    let prep = harness::prepare::Prepared::new(&common::FILES, loaded).expect("prepare");
+    let mut file = Simulation::new(&prep).expect("from the file");
+    for _ in 0..500 {
+        let a = fingerprint(&sim.step().expect("step").record, &[]);
+        let b = fingerprint(&file.step().expect("step").record, &[]);
+        assert_eq!(a, b);
+    }
+    let bad = json.replacen("\"duration_s\":0.5", "\"duration_s\":-1.0", 1);
+    assert_ne!(bad, json);
+    let err = Simulation::from_json(&common::FILES, &bad).expect_err("negative duration");
+    let msg = err.to_string();
+    assert!(
+        matches!(err, SimError::Prepare(_))
+            && msg.contains("scenario JSON")
+            && msg.contains("duration_s"),
+        "{msg}"
+    );
+}
