@@ -23,6 +23,19 @@ fn rig() -> ArnsConfig {
     c
 }
 
+/// [`rig`] with only τ_p: k_τ on r (r_max = 16, f_p,max = 100 N; r_v's gain 5e-11 N·s),
+/// τ̈_r = 50 N/s², no q_d / K_d adaptation.
+fn tau_p_only_rig() -> ArnsConfig {
+    let mut cfg = rig();
+    for g in &mut cfg.control.classes[1..] {
+        g.k_q = Default::default();
+        g.k_k = Default::default();
+        g.k_tau = k_tau_from_maxima(16.0, 1e12, 100.0);
+        g.tau_recovery_accel_nm_per_s2 = PerJoint::Uniform(50.0);
+    }
+    cfg
+}
+
 struct Rig {
     jc: DMatrix<f64>,
     m: DMatrix<f64>,
@@ -189,14 +202,7 @@ fn q_d_returns_exactly_to_task_without_overshoot_and_class_back_to_i() {
 
 #[test]
 fn tau_p_decays_by_double_integral_to_exactly_zero() {
-    let mut cfg = rig();
-    // Only τ_p: k_τ on r, τ̈_r = 50 N/s²; no q_d / K_d adaptation.
-    for g in &mut cfg.control.classes[1..] {
-        g.k_q = Default::default();
-        g.k_k = Default::default();
-        g.k_tau = k_tau_from_maxima(16.0, 1e12, 100.0);
-        g.tau_recovery_accel_nm_per_s2 = PerJoint::Uniform(50.0);
-    }
+    let cfg = tau_p_only_rig();
     let r = Rig::new();
     let mut a = Nervous::new(&cfg, 1, &[0.0], 1e-3).unwrap();
     let mut tp0 = 0.0;
@@ -238,13 +244,7 @@ fn tau_p_decays_by_double_integral_to_exactly_zero() {
 /// into the decay, contact loss included; f_p pairs r at the instant of r_v.
 #[test]
 fn tau_p_falls_only_at_the_recovery_rate_from_its_peak() {
-    let mut cfg = rig();
-    for g in &mut cfg.control.classes[1..] {
-        g.k_q = Default::default();
-        g.k_k = Default::default();
-        g.k_tau = k_tau_from_maxima(16.0, 1e12, 100.0);
-        g.tau_recovery_accel_nm_per_s2 = PerJoint::Uniform(50.0);
-    }
+    let cfg = tau_p_only_rig();
     let tissue = arns_core::tissue::Tissue::new(&cfg.tissue);
     let r = |mm: f64| tissue.depth_count(mm * 1e-3, 0.1);
     let (k_r, k_rv) = (100.0 / 32.0, 100.0 / 2e12);
