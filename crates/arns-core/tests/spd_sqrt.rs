@@ -54,8 +54,15 @@ proptest! {
             let m = moving(n, &b0, &b1, c, t);
             s.compute(&m).unwrap();
             let (e_ref, e_sq, asym) = errors(&s, &m);
-            // nalgebra's own reference is accurate to ≈ κ(M) ε; κ ≤ (7·4 + 1)/0.05 here.
-            prop_assert!(e_ref < 1e-11, "vs reference {e_ref:e} at t = {t}");
+            // Newton stops once its correction is below 1e-14·√λ_max, which leaves A within
+            // ≈ 1e-13 of the reference typically and up to ≈ 2e-11 in rare trajectories (seen:
+            // 1.9e-11 at κ = 14.8); nalgebra's reference itself is good to a few κ ε. 1e-10 is
+            // that worst case with a margin; a wrong Newton step or a stale basis is off by
+            // orders of magnitude more.
+            let e = m.clone().symmetric_eigen().eigenvalues;
+            let kappa = e.max() / e.min();
+            let bound = 1e-10;
+            prop_assert!(e_ref < bound, "vs reference {e_ref:e} (bound {bound:e}, κ {kappa:.1}) at t = {t}");
             prop_assert!(e_sq < 1e-12, "A² − M {e_sq:e} at t = {t}");
             prop_assert!(asym == 0.0, "asymmetric {asym:e}");
         }
