@@ -465,6 +465,17 @@ fn cases() -> Vec<Case> {
             ],
         ),
         json_case(
+            "tissue-unknown-depth-reading",
+            "an Eq. (5) reading `per_layers` (typo of `per_layer`)",
+            fig5(),
+            |v| v["arns"]["tissue"]["effective_depth_reading"] = "per_layers".into(),
+            &[
+                "arns.tissue.effective_depth_reading",
+                "unknown variant `per_layers`",
+                "linear_clamped",
+            ],
+        ),
+        json_case(
             "event-unknown-action",
             "an action `explode`",
             fig5(),

@@ -136,9 +136,16 @@ impl Hand {
         sum
     }
 
-    /// Eqs. (4)–(6): p = r(δ*), δ* = min(c_e δ, b_t).
+    /// Eqs. (4)–(6): p = r(δ*), δ* per layer (Eq. (5)): b_<i + min(c_e (δ − b_<i), b_i) in
+    /// the layer i holding δ.
     fn p(&self, delta: f64, rc: f64) -> f64 {
-        self.r((self.c_e * delta).min(self.b_t()), rc)
+        let [b1, b2, b3] = self.b;
+        let (above, b) = match delta {
+            d if d <= b1 => (0.0, b1),
+            d if d <= b1 + b2 => (b1, b2),
+            _ => (b1 + b2, b3),
+        };
+        self.r(above + (self.c_e * (delta - above)).min(b), rc)
     }
 
     /// Hertz energy W(δ) = 8/15 E* √R δ^{5/2} (δ ≤ b_t), R = r_r r_c/(r_r + r_c).
@@ -285,16 +292,17 @@ fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
         "{} vs {p5}",
         rows[5].p_sigma
     );
-    // The deepest point (2.4 mm): δ* = 4.8 mm reaches layer 2 → p between s2 = 30 and s3 = 120.
+    // The deepest point (2.4 mm, layer 2): δ* = b1 + 2·0.4 mm = 2.8 mm (Eq. (5) per layer)
+    // → p = r(2.8 mm) ≈ 29.1, between s1 = 5 and s2 = 30.
     let peak = &rows[12];
     assert_eq!(peak.depth_m, 0.0024);
-    assert!(close(peak.p_sigma, h.r(0.0048, 0.1), 1e-12));
+    assert!(close(peak.p_sigma, h.r(0.0028, 0.1), 1e-12));
     assert!(
-        peak.p_sigma > 30.0 && peak.p_sigma < 120.0,
+        peak.p_sigma > 5.0 && peak.p_sigma < 30.0,
         "{}",
         peak.p_sigma
     );
-    assert_eq!(peak.pain_class, 3);
+    assert_eq!(peak.pain_class, 2);
     // ξ at the end of a monotone ramp is a·W(δ) (exact integral of a F δ̇).
     assert!(close(peak.xi, h.a * h.w(0.0024, 0.1), 1e-12), "{}", peak.xi);
     // Hold: r constant → r_v = 0, ξ decays as ξ_v − ½ ξ̇_r (j T_s)²; r_eff alternates
@@ -313,14 +321,14 @@ fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
             "row {k}"
         );
     }
-    // Release to 0: nothing stimulated, but ξ still > 0 → class stays III (s ≠ 0).
+    // Release to 0: nothing stimulated, but ξ still > 0 → class stays II (s ≠ 0).
     let last = rows.last().expect("rows");
     assert_eq!(
         (last.r_delta, last.r_eff, last.p_sigma, last.r_v),
         (0.0, 0.0, 0.0, 0.0)
     );
     assert!(last.xi > 0.0);
-    assert_eq!(last.pain_class, 3);
+    assert_eq!(last.pain_class, 2);
 }
 
 #[test]
@@ -343,17 +351,17 @@ fn repeated_taps_accumulate_xi_and_r_eff_follows_the_per_neuron_reference() {
 
 #[test]
 fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
-    // 1 ms: ramp to 1.5 mm in 100 ms, hold 200 ms, release in 100 ms, then 3 s at rest.
+    // 1 ms: ramp to 3 mm in 100 ms, hold 200 ms, release in 100 ms, then 3 s at rest.
     let mut text = String::from("t,depth_m\n");
     let mut samples = Vec::new();
     for k in 0..3400u32 {
         let t = k as f64 * 1e-3;
         let d = if k <= 100 {
-            1.5e-3 * k as f64 / 100.0
+            3e-3 * k as f64 / 100.0
         } else if k <= 300 {
-            1.5e-3
+            3e-3
         } else if k <= 400 {
-            1.5e-3 * (400 - k) as f64 / 100.0
+            3e-3 * (400 - k) as f64 / 100.0
         } else {
             0.0
         };
@@ -391,7 +399,7 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
     check_against_hand(&rows, &samples, &cfg, "press via CLI");
 
     let first = |pred: &dyn Fn(&Row) -> bool| rows.iter().position(pred).expect("found");
-    // Rises exactly where p crosses s1 = 5 and s2 = 30 (defaults); 1.5 mm stays below s3.
+    // Rises exactly where p crosses s1 = 5 and s2 = 30 (defaults); 3 mm (δ* = 4 mm, p ≈ 51) stays below s3 = 120.
     assert_eq!(first(&|r| r.pain_class >= 2), first(&|r| r.p_sigma >= 5.0));
     assert_eq!(first(&|r| r.pain_class >= 3), first(&|r| r.p_sigma >= 30.0));
     assert!(rows.iter().all(|r| r.pain_class <= 3));

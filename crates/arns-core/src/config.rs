@@ -151,6 +151,22 @@ pub struct LayerConfig {
     pub density_per_m3: f64,
 }
 
+/// The reading of Eq. (5), the effective penetration depth δ* of the stress spiking p(σ).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EffectiveDepthReading {
+    /// The paper's, layer by layer (as Eq. (6) sums them): for the layer i holding δ, with
+    /// b_<i the depth above it, δ* = b_<i + min(c_e (δ − b_<i), b_i) — "c_e δ while
+    /// δ ≤ b_i/2, then b_i" for c_e = 2. Continuous and non-decreasing, with a plateau in the
+    /// deeper half of every layer (δ* = b1 for δ in [b1/2, b1]).
+    #[default]
+    PerLayer,
+    /// δ* = min(c_e δ, b_t): one line through the whole tissue, no plateaus. Not the
+    /// paper's: on (b1/2, b1] it gives 2δ where the paper gives b1. Kept for scenario files
+    /// calibrated with it.
+    LinearClamped,
+}
+
 /// Nervous robot-tissue (Sec. II-B) and the Hertz contact used by ξ (Eq. (8)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -161,6 +177,9 @@ pub struct TissueConfig {
     pub layers: [LayerConfig; 3],
     /// Effective-depth factor c_e of Eq. (5) (dimensionless, paper: ≈ 2).
     pub effective_depth_factor: f64,
+    /// How Eq. (5) is read; may be left out: `per_layer` (the paper's).
+    #[serde(default)]
+    pub effective_depth_reading: EffectiveDepthReading,
     /// Robot-side contact radius r_r in m for the Hertz radius R = r_r r_c / (r_r + r_c)
     /// (paper Sec. IV-A: 0.1 m). `null` means R = r_c (a flat robot surface).
     pub robot_radius_m: Option<f64>,
@@ -305,6 +324,7 @@ impl Default for TissueConfig {
         TissueConfig {
             layers: [layer(0.002, 1e7), layer(0.004, 1.05e7), layer(0.014, 1.1e7)],
             effective_depth_factor: 2.0,
+            effective_depth_reading: EffectiveDepthReading::PerLayer,
             robot_radius_m: Some(0.1),
             object_youngs_modulus_pa: 50e6,
             object_poisson_ratio: 0.25,

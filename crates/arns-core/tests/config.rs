@@ -102,3 +102,26 @@ fn serde_round_trip_and_unknown_field_rejected() {
     let pj: PerJoint = serde_json::from_str("[1, 2]").unwrap();
     assert_eq!(pj, PerJoint::Each(vec![1.0, 2.0]));
 }
+
+/// A file may ask for either reading of Eq. (5); leaving the field out means the paper's.
+#[test]
+fn effective_depth_reading_is_chosen_by_name_and_defaults_to_per_layer() {
+    use arns_core::tissue::Tissue;
+    use arns_core::EffectiveDepthReading;
+    let mut v = serde_json::to_value(ArnsConfig::default()).expect("json");
+    assert_eq!(v["tissue"]["effective_depth_reading"], "per_layer");
+    v["tissue"]
+        .as_object_mut()
+        .expect("tissue")
+        .remove("effective_depth_reading");
+    let c: ArnsConfig = serde_json::from_value(v.clone()).expect("field left out");
+    assert_eq!(
+        c.tissue.effective_depth_reading,
+        EffectiveDepthReading::PerLayer
+    );
+    v["tissue"]["effective_depth_reading"] = "linear_clamped".into();
+    let c: ArnsConfig = serde_json::from_value(v).expect("linear_clamped");
+    // p at 4.5 mm, r_c = 0.1 m: δ* = 9 mm → 189.6 (per layer: δ* = 6 mm → 128.3).
+    let p = Tissue::new(&c.tissue).stress_count(0.0045, 0.1);
+    assert!((p - 189.6).abs() < 0.05, "{p}");
+}

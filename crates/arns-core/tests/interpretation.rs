@@ -44,27 +44,27 @@ fn class_iv_latches_until_reset() {
 fn perception_replay_stays_iii_until_s_is_zero() {
     let cfg = ArnsConfig::default();
     let mut per = Perception::new(&cfg, 1, 1e-3).unwrap();
-    // Press to δ = 1.5 mm (p = r(3 mm) ≈ 31.4 ≥ 30 → III), then ease to 0.5 mm (p = r(1 mm)
-    // ≈ 6.25: class II alone), then release.
+    // Press to δ = 3 mm (per layer δ* = b1 + 2·1 mm = 4 mm, p = r(4 mm) ≈ 51.0 ≥ 30 → III),
+    // then ease to 0.5 mm (δ* = 1 mm, p = r(1 mm) ≈ 6.25: class II alone), then release.
     let mut classes = Vec::new();
-    for k in 0..3000 {
-        let d = if k < 150 {
+    for k in 0..8000 {
+        let d = if k < 300 {
             1e-5 * k as f64
-        } else if k < 300 {
-            0.0015 - 1e-5 * (k - 150) as f64
+        } else if k < 550 {
+            0.003 - 1e-5 * (k - 300) as f64
         } else {
             0.0
         };
         let o = per.step(d, 0.1, 0.0);
         classes.push((o.pain, o.spikes));
     }
-    assert_eq!(classes[149].0, PainClass::III);
-    assert_eq!(classes[250].0, PainClass::III); // p alone → II, but no step down
+    assert_eq!(classes[299].0, PainClass::III);
+    assert_eq!(classes[549].0, PainClass::III); // p alone → II, but no step down
                                                 // After release ξ still > 0 for a while: III; once s = 0, I.
-    let first_zero = (300..3000)
+    let first_zero = (550..8000)
         .find(|&k| classes[k].1.is_zero())
         .expect("s returns to 0");
-    assert!(first_zero > 300, "ξ outlives the contact");
+    assert!(first_zero > 550, "ξ outlives the contact");
     assert_eq!(classes[first_zero - 1].0, PainClass::III);
     assert_eq!(classes[first_zero].0, PainClass::I);
 }

@@ -1,6 +1,6 @@
 //! Tissue: r(δ) (Eqs. (1)–(2)), δ* (Eq. (5)), p(σ) (Eqs. (4), (6)), Hertz force.
 
-use arns_core::config::TissueConfig;
+use arns_core::config::{EffectiveDepthReading, TissueConfig};
 use arns_core::tissue::Tissue;
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -44,13 +44,37 @@ fn depth_count_is_continuous_at_b1_and_b12() {
     }
 }
 
+fn linear_clamped() -> Tissue {
+    let mut c = TissueConfig::default();
+    c.effective_depth_reading = EffectiveDepthReading::LinearClamped;
+    Tissue::new(&c)
+}
+
 #[test]
-fn effective_depth_reading_is_min_ce_delta_bt() {
+fn effective_depth_is_read_per_layer() {
     let t = tissue();
-    // δ* = min(2 δ, 0.02).
-    assert!(close(t.effective_depth_m(0.001), 0.002));
-    assert!(close(t.effective_depth_m(0.009), 0.018));
-    assert!(close(t.effective_depth_m(0.015), 0.020));
+    // b = 2, 4, 14 mm, c_e = 2: layer 1 rises to b1 at δ = 1 mm and holds it to 2 mm; layer 2
+    // rises from b1 to b12 = 6 mm over δ in [2, 4] mm and holds to 6 mm; layer 3 rises to
+    // b_t = 20 mm over [6, 13] mm and holds.
+    for (delta, star) in [
+        (0.0005, 0.001),
+        (0.001, 0.002),
+        (0.0015, 0.002),
+        (0.002, 0.002),
+        (0.003, 0.004),
+        (0.005, 0.006),
+        (0.009, 0.012),
+        (0.015, 0.020),
+        (0.030, 0.020),
+    ] {
+        let got = t.effective_depth_m(delta);
+        assert!(close(got, star), "δ* ({delta}) = {got}, expected {star}");
+    }
+    // The old reading: one line, min(2 δ, b_t).
+    let l = linear_clamped();
+    assert!(close(l.effective_depth_m(0.0015), 0.003));
+    assert!(close(l.effective_depth_m(0.009), 0.018));
+    assert!(close(l.effective_depth_m(0.015), 0.020));
 }
 
 #[test]
@@ -58,12 +82,39 @@ fn stress_count_matches_hand_values() {
     let t = tissue();
     // δ = 1 mm → δ* = 2 mm → p = r(2 mm) = π·7.92.
     assert!(close(t.stress_count(0.001, 0.1), PI * 7.92));
-    // δ = 3 mm → δ* = 6 mm = b12 → p = π·40.848 (third layer not reached: V3 unused).
-    assert!(close(t.stress_count(0.003, 0.1), PI * 40.848));
-    // δ = 5 mm → δ* = 10 mm → p = r(10 mm) = π·75.344 (uses V3·ρ3, Eq. (4) typo fixed).
-    assert!(close(t.stress_count(0.005, 0.1), PI * 75.344));
-    // δ ≥ 10 mm → δ* = b_t → p saturates at π·441.864.
-    assert!(close(t.stress_count(0.012, 0.1), PI * 441.864));
+    // δ = 3 mm (layer 2, rising) → δ* = 2 + 2 = 4 mm → p = r(4 mm) = π·16.236.
+    assert!(close(t.stress_count(0.003, 0.1), PI * 16.236));
+    // δ = 5 mm (layer 2, plateau) → δ* = b12 = 6 mm → p = π·40.848.
+    assert!(close(t.stress_count(0.005, 0.1), PI * 40.848));
+    // δ = 8 mm (layer 3) → δ* = 6 + 4 = 10 mm → p = r(10 mm) = π·75.344 (V3·ρ3, Eq. (4)'s
+    // typo fixed).
+    assert!(close(t.stress_count(0.008, 0.1), PI * 75.344));
+    // δ ≥ 13 mm → δ* = b_t → p saturates at π·441.864.
+    assert!(close(t.stress_count(0.013, 0.1), PI * 441.864));
+    // p at 4.5 mm: per layer δ* = 6 mm, π·40.848 ≈ 128.3; the old reading δ* = 9 mm.
+    assert!((t.stress_count(0.0045, 0.1) - 128.33).abs() < 0.01);
+    assert!((linear_clamped().stress_count(0.0045, 0.1) - 189.6).abs() < 0.05);
+}
+
+#[test]
+fn stress_count_has_the_papers_plateaus() {
+    let t = tissue();
+    let (b1, b2) = (0.002, 0.004);
+    let r_b1 = t.depth_count(b1, 0.1);
+    let r_b12 = t.depth_count(b1 + b2, 0.1);
+    for i in 0..=1000 {
+        let delta = b1 / 2.0 + (b1 / 2.0) * f64::from(i) / 1000.0;
+        let p = t.stress_count(delta, 0.1);
+        assert!(
+            (p - r_b1).abs() <= 1e-12 * r_b1,
+            "p({delta}) = {p}, r(b1) = {r_b1}"
+        );
+    }
+    let p = t.stress_count(b1 + b2 / 2.0, 0.1);
+    assert!(
+        (p - r_b12).abs() <= 1e-12 * r_b12,
+        "p(b1 + b2/2) = {p}, r(b12) = {r_b12}"
+    );
 }
 
 #[test]
@@ -87,5 +138,29 @@ proptest! {
         prop_assert!(t.depth_count(lo, rc) <= t.depth_count(hi, rc));
         prop_assert!(t.stress_count(lo, rc) <= t.stress_count(hi, rc));
         prop_assert!(t.stress_count(lo, rc) >= t.depth_count(lo, rc));
+        let l = linear_clamped();
+        prop_assert!(l.stress_count(lo, rc) <= l.stress_count(hi, rc));
+    }
+
+    /// Per-layer δ* is continuous (no jump at the layer boundaries b1, b12, where c_e ≥ 1
+    /// makes both sides meet) and non-decreasing, for any tissue and c_e ≥ 1: a step of h in
+    /// δ moves δ* by at most c_e h.
+    #[test]
+    fn per_layer_effective_depth_is_continuous_and_non_decreasing(
+        b in prop::array::uniform3(1e-4..0.02f64),
+        c_e in 1.0..4.0f64,
+        delta in 0.0..0.07f64,
+        h in 0.0..1e-4f64,
+    ) {
+        let mut cfg = TissueConfig::default();
+        for (layer, b) in cfg.layers.iter_mut().zip(b) {
+            layer.thickness_m = b;
+        }
+        cfg.effective_depth_factor = c_e;
+        let t = Tissue::new(&cfg);
+        let (a, z) = (t.effective_depth_m(delta), t.effective_depth_m(delta + h));
+        prop_assert!(z >= a, "δ*({}) = {z} < δ*({delta}) = {a}", delta + h);
+        prop_assert!(z - a <= c_e * h * (1.0 + 1e-9) + 1e-15, "jump {} over h = {h}", z - a);
+        prop_assert!(a <= b.iter().sum::<f64>() * (1.0 + 1e-12));
     }
 }

@@ -12,12 +12,16 @@
 //! - **Depth beyond the tissue**: there are no aRNs below b_t, so r(δ) = r(b_t) for δ ≥ b_t;
 //!   the Hertz force/energy (used only by ξ) are likewise evaluated at min(δ, b_t), which also
 //!   keeps them finite for absurd depths.
-//! - **Eq. (5)**: δ* = min(c_e δ, b_t) — continuous and monotone, but *not* the paper's
-//!   per-layer "c_e δ while δ ≤ b_i/2, then b_i": on (b1/2, b1] the paper gives δ* = b1 and
-//!   this reading 2δ (p at 4.5 mm, r_c = 0.1 m: 189.6 here, 128.3 per layer).
+//! - **Eq. (5)** ([`EffectiveDepthReading`]): read layer by layer, as Eq. (6) sums the
+//!   layers: for the layer i holding δ, δ* = b_<i + min(c_e (δ − b_<i), b_i), i.e. the
+//!   paper's "c_e δ while δ ≤ b_i/2, then b_i" (c_e = 2) in every layer. Continuous (at
+//!   δ = b_<i both sides give b_<i because c_e ≥ 1) and non-decreasing, with a plateau over
+//!   the deeper part of every layer, so p(σ) = r(b1) for every δ in [b1/2, b1]. The reading
+//!   δ* = min(c_e δ, b_t) is kept as `linear_clamped` for files calibrated with it (it is not
+//!   the paper's: on (b1/2, b1] it gives 2δ; p at 4.5 mm, r_c = 0.1 m: 189.6 against 128.3).
 //! - **Eq. (4)**: its third case uses V_3 (the paper's V_2 is a typo), so p(σ) = r(δ*).
 
-use crate::config::TissueConfig;
+use crate::config::{EffectiveDepthReading, TissueConfig};
 
 /// The nervous robot-tissue, built from a validated [`TissueConfig`].
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +29,7 @@ pub struct Tissue {
     thickness_m: [f64; 3],
     density_per_m3: [f64; 3],
     effective_depth_factor: f64,
+    effective_depth_reading: EffectiveDepthReading,
     robot_radius_m: Option<f64>,
     effective_modulus_pa: f64,
 }
@@ -50,6 +55,7 @@ impl Tissue {
                 cfg.layers[2].density_per_m3,
             ],
             effective_depth_factor: cfg.effective_depth_factor,
+            effective_depth_reading: cfg.effective_depth_reading,
             robot_radius_m: cfg.robot_radius_m,
             effective_modulus_pa: 1.0 / inv,
         }
@@ -93,9 +99,27 @@ impl Tissue {
         self.layered_count(depth_m, object_radius_m)
     }
 
-    /// Effective penetration depth δ* = min(c_e δ, b_t), our reading of Eq. (5). m.
+    /// Effective penetration depth δ* of Eq. (5), m (see the module doc and
+    /// [`EffectiveDepthReading`]).
     pub fn effective_depth_m(&self, depth_m: f64) -> f64 {
-        (self.effective_depth_factor * depth_m.max(0.0)).min(self.total_thickness_m())
+        let d = depth_m.max(0.0);
+        let c_e = self.effective_depth_factor;
+        match self.effective_depth_reading {
+            EffectiveDepthReading::LinearClamped => (c_e * d).min(self.total_thickness_m()),
+            EffectiveDepthReading::PerLayer => {
+                // The layer holding δ (the deepest one for δ beyond the tissue), and the depth
+                // b_<i above it.
+                let [b1, b2, b3] = self.thickness_m;
+                let (above, b) = if d <= b1 {
+                    (0.0, b1)
+                } else if d <= b1 + b2 {
+                    (b1, b2)
+                } else {
+                    (b1 + b2, b3)
+                };
+                above + (c_e * (d - above)).min(b)
+            }
+        }
     }
 
     /// Compressive-stress spiking p(σ), Eq. (4) (V_2 → V_3 fixed) with Eq. (6): r(δ*).
