@@ -45,9 +45,10 @@ fn depth_count_is_continuous_at_b1_and_b12() {
 }
 
 fn linear_clamped() -> Tissue {
-    let mut c = TissueConfig::default();
-    c.effective_depth_reading = EffectiveDepthReading::LinearClamped;
-    Tissue::new(&c)
+    Tissue::new(&TissueConfig {
+        effective_depth_reading: EffectiveDepthReading::LinearClamped,
+        ..Default::default()
+    })
 }
 
 #[test]
