@@ -225,7 +225,7 @@ fn paper_rig_impacts_match_hertz_and_adapt_as_in_the_figures() {
 #[test]
 fn fig9_pain_force_stays_within_f_p_max() {
     let loaded = common::load("paper-fig9");
-    let gains = loaded.scenario.arns.control.classes[1].k_tau;
+    let gains = loaded.scenario.arns.control.classes[2].k_tau; // class III: the impacts' class
     let (k_r, k_rv) = (gains[arns_core::Channel::R], gains[arns_core::Channel::Rv]);
     assert!(k_r > 0.0 && k_rv > 0.0, "both gains on");
     let (_s, h, rows) = run_with_csv("paper-fig9");
@@ -359,4 +359,47 @@ fn repeated_impact_raises_pain_and_stiffness_then_recovers() {
         "recovers after the last strike (t = {})",
         last[t]
     );
+}
+
+/// Sec. III: "the respectively growing intensities increase with the order of pain class …,
+/// the decaying rates decrease". In every embedded scenario class III's gains are at least
+/// class II's and its recovery accelerations at most class II's, and where a scenario uses a
+/// gain at all, III's is strictly larger (Table II's ratios: k_q × 1.5, q̈_r × 0.5, k_K × 4/3;
+/// k_τ × 2 as for f_p,max = 50 / 100 N).
+#[test]
+fn gains_grow_and_recoveries_slow_with_the_pain_class() {
+    for name in common::CATALOG.scenario_names() {
+        let sc = common::load(name).scenario;
+        let (c, n) = (sc.arns.control, sc.robot.joints.len());
+        let (ii, iii) = (&c.classes[1], &c.classes[2]);
+        for (what, a, b) in [
+            ("k_q", ii.k_q, iii.k_q),
+            ("k_k", ii.k_k, iii.k_k),
+            ("k_tau", ii.k_tau, iii.k_tau),
+        ] {
+            for ch in arns_core::Channel::ALL {
+                assert!(
+                    b[ch] >= a[ch],
+                    "{name}: {what}.{ch:?} III {} < II {}",
+                    b[ch],
+                    a[ch]
+                );
+                if a[ch] > 0.0 {
+                    assert!(b[ch] > a[ch], "{name}: {what}.{ch:?} equal in II and III");
+                }
+            }
+        }
+        for j in 0..n {
+            let (a, b) = (
+                ii.q_recovery_accel_rad_per_s2.get(j),
+                iii.q_recovery_accel_rad_per_s2.get(j),
+            );
+            assert!(b <= a, "{name}: q̈_r III {b} > II {a}");
+            let (a, b) = (
+                ii.k_relax_accel_nm_per_rad_s2.get(j),
+                iii.k_relax_accel_nm_per_rad_s2.get(j),
+            );
+            assert!(b <= a, "{name}: K̈_r III {b} > II {a}");
+        }
+    }
 }

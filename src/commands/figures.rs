@@ -168,29 +168,37 @@ fn at<'v>(v: &'v mut Value, path: &str) -> anyhow::Result<&'v mut Value> {
     Ok(cur)
 }
 
-/// Set `leaf` (a field of the object at `parent`) in classes II and III.
+fn class_path(class: usize, parent: &str) -> String {
+    if parent.is_empty() {
+        format!("arns.control.classes.{class}")
+    } else {
+        format!("arns.control.classes.{class}.{parent}")
+    }
+}
+
+/// Set `leaf` (a field of the object at `parent`) to `x` in class III, and in class II to `x`
+/// times the scenario's own II/III ratio of that gain (Table II's ratios), so that a family
+/// varies both classes alike.
 fn set_classes(v: &mut Value, parent: &str, leaf: &str, x: f64) -> anyhow::Result<()> {
-    for class in [1, 2] {
-        let p = if parent.is_empty() {
-            format!("arns.control.classes.{class}")
-        } else {
-            format!("arns.control.classes.{class}.{parent}")
-        };
+    let get = |v: &mut Value, class| -> anyhow::Result<f64> {
+        let p = class_path(class, parent);
+        Ok(at(v, &p)?.get(leaf).and_then(Value::as_f64).unwrap_or(0.0))
+    };
+    let (ii, iii) = (get(v, 1)?, get(v, 2)?);
+    let ratio = if iii != 0.0 { ii / iii } else { 1.0 };
+    for (class, value) in [(1, x * ratio), (2, x)] {
+        let p = class_path(class, parent);
         let obj = at(v, &p)?
             .as_object_mut()
             .ok_or_else(|| anyhow!("{p} is not an object"))?;
-        obj.insert(leaf.to_owned(), Value::from(x));
+        obj.insert(leaf.to_owned(), Value::from(value));
     }
     Ok(())
 }
 
-/// Read `leaf` of class II at `parent` (the value the scenario uses).
-fn get_class2(v: &mut Value, parent: &str, leaf: &str) -> anyhow::Result<f64> {
-    let p = if parent.is_empty() {
-        format!("arns.control.classes.1.{leaf}")
-    } else {
-        format!("arns.control.classes.1.{parent}.{leaf}")
-    };
+/// Read `leaf` of class III at `parent`: the class the rig's 0.4–0.5 m/s impacts reach.
+fn get_class3(v: &mut Value, parent: &str, leaf: &str) -> anyhow::Result<f64> {
+    let p = format!("{}.{leaf}", class_path(2, parent));
     at(v, &p)?
         .as_f64()
         .ok_or_else(|| anyhow!("{p} is not a number"))
@@ -230,13 +238,13 @@ fn jobs() -> anyhow::Result<(Vec<Job>, Gains)> {
     // Fig. 7: k_q,1 family at the scenario's q''_r, q''_r family at its k_q,1.
     let f7 = load("paper-fig7")?;
     let mut v7 = serde_json::to_value(&f7.scenario)?;
-    let k_q = get_class2(&mut v7, "k_q", "p")?;
-    let q_acc = get_class2(&mut v7, "", "q_recovery_accel_rad_per_s2")?;
+    let k_q = get_class3(&mut v7, "k_q", "p")?;
+    let q_acc = get_class3(&mut v7, "", "q_recovery_accel_rad_per_s2")?;
     // Fig. 8: k_K,4 family at the scenario's K''_r, K''_r family at its k_K,4.
     let f8 = load("paper-fig8")?;
     let mut v8 = serde_json::to_value(&f8.scenario)?;
-    let k_k = get_class2(&mut v8, "k_k", "xi")?;
-    let k_acc = get_class2(&mut v8, "", "k_relax_accel_nm_per_rad_s2")?;
+    let k_k = get_class3(&mut v8, "k_k", "xi")?;
+    let k_acc = get_class3(&mut v8, "", "k_relax_accel_nm_per_rad_s2")?;
     let gains = Gains {
         k_q,
         q_acc,
@@ -277,8 +285,8 @@ fn jobs() -> anyhow::Result<(Vec<Job>, Gains)> {
     // scripted launch of paper-fig9) and only its own k_τ channels.
     let f9 = load("paper-fig9")?;
     let mut v9 = serde_json::to_value(&f9.scenario)?;
-    let k_r = get_class2(&mut v9, "k_tau", "r")?;
-    let k_rv = get_class2(&mut v9, "k_tau", "r_v")?;
+    let k_r = get_class3(&mut v9, "k_tau", "r")?;
+    let k_rv = get_class3(&mut v9, "k_tau", "r_v")?;
     let n_launch = f9.scenario.events.len();
     if n_launch < 3 {
         return Err(anyhow!(
@@ -450,7 +458,7 @@ fn fig7(traces: &BTreeMap<String, Trace>, g: &Gains) -> Result<Figure, Failure> 
     }
     Ok(Figure::stacked(
         "Fig. 7 (Kuehn & Haddadin 2017): q_d adaptation for a single contact".into(),
-        "1-DoF rig, scenario paper-fig7 and gain variants (classes II and III): object at v_c = 0.5 m/s, task q_d = 0 m, K* = 5000 N/m"
+        "1-DoF rig, scenario paper-fig7 and gain variants (class III; class II at Table II's ratios): object at v_c = 0.5 m/s, task q_d = 0 m, K* = 5000 N/m"
             .into(),
         (1400, 1200),
         vec![top, mid, bot],
@@ -515,7 +523,7 @@ fn fig8(traces: &BTreeMap<String, Trace>, g: &Gains) -> Result<Figure, Failure> 
     }
     Ok(Figure::stacked(
         "Fig. 8 (Kuehn & Haddadin 2017): K_d adaptation for repetitive contacts".into(),
-        "1-DoF rig, scenario paper-fig8 and gain variants (classes II and III): object relaunched at 0.5 m/s every 0.3 s, K* = 5000 N/m"
+        "1-DoF rig, scenario paper-fig8 and gain variants (class III; class II at Table II's ratios): object relaunched at 0.5 m/s every 0.3 s, K* = 5000 N/m"
             .into(),
         (1400, 1200),
         vec![top, mid, bot],
