@@ -167,6 +167,22 @@ pub enum EffectiveDepthReading {
     LinearClamped,
 }
 
+/// The depth δ the aRNs of Eqs. (1)–(6) see, given the overlap α of the two bodies that a
+/// contact solver (or a depth sensor) reports. ξ's Hertz energy (Eq. (8)) always uses α, since
+/// the Hertz law F = (4/3) E* √R α^{3/2} is written for the overlap with both compliances.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TissueDepth {
+    /// δ = α, the whole overlap, as the paper does (its r_max ≈ 16 at 0.5 m/s fits this
+    /// reading: 14.25 here).
+    #[default]
+    Overlap,
+    /// δ = α c_t / (c_t + c_o), c = (1 − ν²)/E of the outer layer (t) and the object (o): the
+    /// tissue's own share of the overlap when both bodies deform (half of it for the paper's
+    /// equal polystyrene bodies, nearly all of it against a rigid object).
+    ComplianceShare,
+}
+
 /// Nervous robot-tissue (Sec. II-B) and the Hertz contact used by ξ (Eq. (8)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -180,6 +196,9 @@ pub struct TissueConfig {
     /// How Eq. (5) is read; may be left out: `per_layer` (the paper's).
     #[serde(default)]
     pub effective_depth_reading: EffectiveDepthReading,
+    /// Which depth stimulates the aRNs (r(δ), p(σ)); may be left out: `overlap`.
+    #[serde(default)]
+    pub tissue_depth: TissueDepth,
     /// Robot-side contact radius r_r in m for the Hertz radius R = r_r r_c / (r_r + r_c)
     /// (paper Sec. IV-A: 0.1 m). `null` means R = r_c (a flat robot surface).
     pub robot_radius_m: Option<f64>,
@@ -325,6 +344,7 @@ impl Default for TissueConfig {
             layers: [layer(0.002, 1e7), layer(0.004, 1.05e7), layer(0.014, 1.1e7)],
             effective_depth_factor: 2.0,
             effective_depth_reading: EffectiveDepthReading::PerLayer,
+            tissue_depth: TissueDepth::Overlap,
             robot_radius_m: Some(0.1),
             object_youngs_modulus_pa: 50e6,
             object_poisson_ratio: 0.25,

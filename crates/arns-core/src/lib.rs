@@ -53,7 +53,7 @@ pub mod nervous;
 pub mod spiking;
 pub mod tissue;
 
-pub use config::{ArnsConfig, ConfigError, EffectiveDepthReading, PerJoint};
+pub use config::{ArnsConfig, ConfigError, EffectiveDepthReading, PerJoint, TissueDepth};
 pub use control::k_tau_from_maxima;
 pub use interpretation::{PainClass, ThermalClass};
 pub use nervous::{Fault, Nervous, Output, Perception, PerceptionOutput, RobotState, Stimulus};

@@ -1,7 +1,9 @@
 //! Tissue: r(δ) (Eqs. (1)–(2)), δ* (Eq. (5)), p(σ) (Eqs. (4), (6)), Hertz force.
 
-use arns_core::config::{EffectiveDepthReading, TissueConfig};
+use arns_core::config::{EffectiveDepthReading, SpikingConfig, TissueConfig, TissueDepth};
+use arns_core::spiking::SpikeEncoder;
 use arns_core::tissue::Tissue;
+use arns_core::Channel;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -116,6 +118,45 @@ fn stress_count_has_the_papers_plateaus() {
         (p - r_b12).abs() <= 1e-12 * r_b12,
         "p(b1 + b2/2) = {p}, r(b12) = {r_b12}"
     );
+}
+
+/// The compliance-share option: the paper's equal bodies (E = 50 MPa, ν = 0.25 both) give the
+/// tissue half the overlap; a 1000× stiffer object nearly all of it. r and p take that depth,
+/// ξ's Hertz energy the overlap, so ξ is the same bit for bit as with the whole overlap.
+#[test]
+fn compliance_share_gives_the_tissue_its_part_of_the_overlap() {
+    let share = TissueConfig {
+        tissue_depth: TissueDepth::ComplianceShare,
+        ..Default::default()
+    };
+    let t = Tissue::new(&share);
+    assert_eq!(t.tissue_depth_m(0.002), 0.001);
+    let stiff = Tissue::new(&TissueConfig {
+        object_youngs_modulus_pa: 50e9,
+        ..share.clone()
+    });
+    // c_t / (c_t + c_o) = 1 / (1 + 1/1000).
+    assert!(close(stiff.tissue_depth_m(0.002), 0.002 / 1.001));
+    let whole = tissue();
+    let cfg = SpikingConfig::default();
+    let (mut a, mut b) = (SpikeEncoder::new(&cfg, 1e-3), SpikeEncoder::new(&cfg, 1e-3));
+    for k in 0..=30 {
+        let alpha = 1e-4 * f64::from(k);
+        let (sa, sb) = (a.step(&t, alpha, 0.1), b.step(&whole, alpha, 0.1));
+        assert!(
+            close(sa[Channel::R], whole.depth_count(alpha / 2.0, 0.1)),
+            "k {k}"
+        );
+        assert!(
+            close(sa[Channel::P], whole.stress_count(alpha / 2.0, 0.1)),
+            "k {k}"
+        );
+        assert_eq!(
+            sa[Channel::Xi].to_bits(),
+            sb[Channel::Xi].to_bits(),
+            "k {k}"
+        );
+    }
 }
 
 #[test]

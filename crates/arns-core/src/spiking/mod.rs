@@ -435,8 +435,11 @@ impl SpikeEncoder {
 
     /// Advances one step T_s with a validated depth (≥ 0, finite) and object radius (> 0).
     pub fn step(&mut self, tissue: &Tissue, depth_m: f64, object_radius_m: f64) -> SpikeState {
-        let r = tissue.depth_count(depth_m, object_radius_m);
-        let p = tissue.stress_count(depth_m, object_radius_m);
+        // `depth_m` is the overlap of the two bodies; the aRNs see the tissue's depth of it,
+        // the Hertz energy of ξ the overlap itself.
+        let tissue_depth = tissue.tissue_depth_m(depth_m);
+        let r = tissue.depth_count(tissue_depth, object_radius_m);
+        let p = tissue.stress_count(tissue_depth, object_radius_m);
         // Eq. (3), discrete: r_v = |r_k − r_{k−1}| / T_s.
         let r_v = (r - self.prev_r).abs() / self.dt_s;
         let energy = tissue.hertz_energy_j(depth_m, object_radius_m);

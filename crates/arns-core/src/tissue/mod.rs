@@ -9,6 +9,9 @@
 //!   *decrease* deeper; the cylinder radius cannot exceed the object radius, so for
 //!   Δδ ≥ r_c we use d² = r_c². This keeps r(δ) monotone for small objects and changes
 //!   nothing for the paper's r_c = 0.1 m (Δδ ≤ 14 mm).
+//! - **Which depth** ([`TissueDepth`]): by default the aRNs see the whole overlap α of the two
+//!   bodies, as the paper's r_max ≈ 16 implies; `compliance_share` gives them the tissue's
+//!   share α c_t/(c_t + c_o), c = (1 − ν²)/E. ξ's Hertz energy always uses α.
 //! - **Depth beyond the tissue**: there are no aRNs below b_t, so r(δ) = r(b_t) for δ ≥ b_t;
 //!   the Hertz force/energy (used only by ξ) are likewise evaluated at min(δ, b_t), which also
 //!   keeps them finite for absurd depths.
@@ -21,7 +24,7 @@
 //!   the paper's: on (b1/2, b1] it gives 2δ; p at 4.5 mm, r_c = 0.1 m: 189.6 against 128.3).
 //! - **Eq. (4)**: its third case uses V_3 (the paper's V_2 is a typo), so p(σ) = r(δ*).
 
-use crate::config::{EffectiveDepthReading, TissueConfig};
+use crate::config::{EffectiveDepthReading, TissueConfig, TissueDepth};
 
 /// The nervous robot-tissue, built from a validated [`TissueConfig`].
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +33,8 @@ pub struct Tissue {
     density_per_m3: [f64; 3],
     effective_depth_factor: f64,
     effective_depth_reading: EffectiveDepthReading,
+    /// δ = share · α ([`TissueDepth`]).
+    depth_share: f64,
     robot_radius_m: Option<f64>,
     effective_modulus_pa: f64,
 }
@@ -40,9 +45,14 @@ impl Tissue {
         let l1 = &cfg.layers[0];
         // Hertz effective modulus, tissue side = outermost layer (the one in contact):
         // 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2.
-        let inv = (1.0 - l1.poisson_ratio * l1.poisson_ratio) / l1.youngs_modulus_pa
-            + (1.0 - cfg.object_poisson_ratio * cfg.object_poisson_ratio)
-                / cfg.object_youngs_modulus_pa;
+        let c_t = (1.0 - l1.poisson_ratio * l1.poisson_ratio) / l1.youngs_modulus_pa;
+        let c_o = (1.0 - cfg.object_poisson_ratio * cfg.object_poisson_ratio)
+            / cfg.object_youngs_modulus_pa;
+        let inv = c_t + c_o;
+        let depth_share = match cfg.tissue_depth {
+            TissueDepth::Overlap => 1.0,
+            TissueDepth::ComplianceShare => c_t / (c_t + c_o),
+        };
         Tissue {
             thickness_m: [
                 cfg.layers[0].thickness_m,
@@ -56,8 +66,19 @@ impl Tissue {
             ],
             effective_depth_factor: cfg.effective_depth_factor,
             effective_depth_reading: cfg.effective_depth_reading,
+            depth_share,
             robot_radius_m: cfg.robot_radius_m,
             effective_modulus_pa: 1.0 / inv,
+        }
+    }
+
+    /// The depth the aRNs see for an overlap `overlap_m` of the two bodies ([`TissueDepth`]),
+    /// m: the overlap itself, or the tissue's compliance share of it.
+    pub fn tissue_depth_m(&self, overlap_m: f64) -> f64 {
+        if self.depth_share == 1.0 {
+            overlap_m
+        } else {
+            self.depth_share * overlap_m
         }
     }
 
