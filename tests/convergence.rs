@@ -2,8 +2,8 @@
 //! the two runs must tell the same story — the same pain-class sequence with transitions
 //! within 1 ms, peak depth and force within 2 %, the spike traces p, r, r_v and ξ within 2 % of
 //! their peaks at every instant of the coarse run, allowing the same 1 ms of timing as the
-//! transitions (a later impact may come a fraction of a millisecond earlier or later: where
-//! the object is when it is launched again depends on its whole flight), and ∫τ_p dt over
+//! transitions (paper-fig5's later, smaller bounces come a fraction of a millisecond earlier or
+//! later: a bounce sequence accumulates the step's effect on each rebound), and ∫τ_p dt over
 //! each contact within 2 % (r_eff is a per-step count and is left out). The τ_p hand-off at contact loss is checked between
 //! T_s = 0.1 ms and 0.5 ms: 1 ms after paper-fig9's first contact loss within 1 N.
 
