@@ -234,12 +234,12 @@ impl Data {
         if !Arc::ptr_eq(&self.model, &src.model) {
             return Err(Error::ModelMismatch);
         }
+        let (m, d, s) = (self.model.as_ptr(), self.ptr.as_ptr(), src.ptr.as_ptr());
         // SAFETY: both mjData were made by mj_makeData for this very model, so their
         // buffers and stacks have the same sizes (mj_copyData checks and would reach
-        // mju_error otherwise, caught below); `&mut self` / `&src` are distinct objects
+        // mju_error otherwise, caught here); `&mut self` / `&src` are distinct objects
         // (a `&mut` and a `&` cannot alias). mj_copyData refuses a source whose stack is
         // in use, which cannot happen between the calls of this wrapper.
-        let (m, d, s) = (self.model.as_ptr(), self.ptr.as_ptr(), src.ptr.as_ptr());
         catch_fatal(|| unsafe { sys::mj_copyData(d, m, s) })
             .inspect_err(|_| self.poisoned = true)?;
         self.poisoned = src.poisoned;
