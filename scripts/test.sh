@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command: install system deps, then build and run the whole test suite
-# with the project's one cargo profile (release) and the persistent target directory
-# configured in .cargo/config.toml (/var/tmp/arns-target, outside the clone).
+# with the project's one cargo profile (release), into ./target or $CARGO_TARGET_DIR.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh

@@ -8,7 +8,7 @@
 //!
 //! | column | unit | required | meaning |
 //! |---|---|---|---|
-//! | `t` | s | yes | sample time, strictly increasing with a uniform step T_s = t[1] − t[0] (each step within 1e-9 s of T_s) |
+//! | `t` | s | yes | sample time, strictly increasing with a uniform step T_s = t₁ − t₀ (each step within 1e-9 s of T_s) |
 //! | `depth_m` | m | yes | penetration depth δ ≥ 0 (0 = no contact) |
 //! | `radius_m` | m | no | object radius r_c > 0 of Eq. (2); default [`DEFAULT_RADIUS_M`] = 0.1 m |
 //! | `t_ac` | BioTac counts | no | thermal signal T_AC; default [`DEFAULT_T_AC_COUNTS`] = 1700, the simulated sensor's baseline (no heat flux: no thermal stimulus) |
@@ -372,7 +372,7 @@ impl<R: BufRead> StimulusReader<R> {
         &self.file
     }
 
-    /// The step T_s = t[1] − t[0], once two rows have been read.
+    /// The step T_s = t₁ − t₀, once two rows have been read.
     pub fn dt_s(&self) -> Option<f64> {
         self.dt_s
     }

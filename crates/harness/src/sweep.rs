@@ -6,7 +6,7 @@
 //! varies slowest, and variant `i` has the mixed-radix digits of `i` as its value indices.
 //! Every variant is re-validated by [`crate::scenario::from_value`] before anything runs.
 //!
-//! [`run`] executes the variants (or one shard of them, `index ≡ K (mod N)`) in parallel on a
+//! [`run()`] executes the variants (or one shard of them, `index ≡ K (mod N)`) in parallel on a
 //! rayon pool, each with its own MuJoCo `Model`/`Data` (loaded by [`Prepared::new`]), and
 //! writes per variant `vNNN.csv` + `vNNN.summary.json` and one index, `sweep.json` (or
 //! `sweep.shard-K-of-N.json`). Variants share nothing, so a variant's CSV is byte-identical
@@ -363,7 +363,7 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Parse `JSON.PATH=v1,v2,...` (see [`parse_value`] for the values).
+    /// Parse `JSON.PATH=v1,v2,...` (each value JSON, or a bare word without JSON punctuation taken as a string).
     pub fn parse(arg: &str) -> Result<Self, SweepError> {
         let bad = |message: String| SweepError::BadSet {
             arg: arg.to_owned(),
@@ -673,7 +673,7 @@ impl SweepIndex {
     }
 }
 
-/// Options of [`run`].
+/// Options of [`run()`].
 pub struct SweepOptions<'a> {
     /// Worker threads (≥ 1).
     pub jobs: usize,
