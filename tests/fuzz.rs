@@ -25,6 +25,7 @@ use arns_core::{ArnsConfig, Nervous, PainClass, RobotState, Stimulus};
 use harness::catalog::Loaded;
 use harness::prepare::Prepared;
 use harness::scenario::{self, Origin};
+use nalgebra::DMatrix;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use serde_json::Value;
@@ -478,6 +479,130 @@ fn all_finite(xs: &[f64]) -> bool {
     xs.iter().all(|x| x.is_finite())
 }
 
+/// The Jacobian, mass matrix, u_c, q, q̇ and τ_G of one fuzzed step (`wrong_len` makes one of
+/// them the wrong size; `mass_raw` takes M as given instead of A Aᵀ + I).
+#[allow(clippy::type_complexity)]
+fn step_inputs(
+    s: &StepInput,
+    n: usize,
+    jac0: &DMatrix<f64>,
+    mass0: &DMatrix<f64>,
+) -> (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    [f64; 3],
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+) {
+    let mut jac = jac0.clone();
+    for r in 0..3 {
+        for c in 0..n {
+            jac[(r, c)] = s.jac[r * n + c];
+        }
+    }
+    let mut mass = mass0.clone();
+    for r in 0..n {
+        for c in 0..n {
+            mass[(r, c)] = if s.mass_raw {
+                s.mass_a[r * n + c]
+            } else {
+                // A Aᵀ + I: symmetric positive definite when A is finite.
+                (0..n)
+                    .map(|i| s.mass_a[r * n + i] * s.mass_a[c * n + i])
+                    .sum::<f64>()
+                    + if r == c { 1.0 } else { 0.0 }
+            };
+        }
+    }
+    let mut u = s.u_c;
+    if s.normalize_u {
+        let norm = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        if norm.is_finite() && norm > 1e-6 {
+            u = [u[0] / norm, u[1] / norm, u[2] / norm];
+        }
+    }
+    let (mut q, mut qdot, mut g) = (s.q.clone(), s.qdot.clone(), s.gravity.clone());
+    match s.wrong_len {
+        1 => q.push(0.0),
+        2 => {
+            qdot.pop();
+        }
+        3 => g.push(1.0),
+        4 => jac.resize_mut(3, n + 1, 0.0),
+        5 => mass.resize_mut(n, n + 1, 0.0),
+        _ => {}
+    }
+    (jac, mass, u, q, qdot, g)
+}
+
+/// The invariants of one output: finite, saturated torques; bad input reported and class IV
+/// latched; class IV passive.
+fn check_output(
+    k: usize,
+    s: &StepInput,
+    out: &arns_core::Output,
+    limits: &[f64],
+    d_iv: &[f64],
+    (q, qdot, g, mass): (&[f64], &[f64], &[f64], &DMatrix<f64>),
+) -> Result<(), TestCaseError> {
+    let n = limits.len();
+    prop_assert_eq!(out.tau.len(), n);
+    for (j, &limit) in limits.iter().enumerate().take(n) {
+        let t = out.tau[j];
+        prop_assert!(t.is_finite(), "step {}: tau[{}] = {} on {:?}", k, j, t, s);
+        prop_assert!(
+            t.abs() <= limit * (1.0 + 1e-12),
+            "step {}: |tau[{}]| = {} > limit {}",
+            k,
+            j,
+            t.abs(),
+            limit
+        );
+    }
+    let inputs_ok = s.wrong_len == 0
+        && s.depth.is_finite()
+        && s.depth >= 0.0
+        && s.radius.is_finite()
+        && s.radius > 0.0
+        && s.t_ac.is_finite()
+        && all_finite(q)
+        && all_finite(qdot)
+        && all_finite(g)
+        && all_finite(mass.as_slice());
+    if !inputs_ok {
+        prop_assert!(
+            out.fault.is_some(),
+            "step {}: bad input not reported: {:?}",
+            k,
+            s
+        );
+        prop_assert_eq!(out.pain, PainClass::IV, "a fault latches class IV");
+    }
+    if out.pain == PainClass::IV {
+        prop_assert!(out.k_d.iter().all(|&x| x == 0.0), "K_d = 0 in class IV");
+        prop_assert!(
+            out.tau_ff.iter().all(|&x| x == 0.0),
+            "tau_ff = 0 in class IV"
+        );
+        if inputs_ok && out.saturated == 0 {
+            // Passive: tau = tau_G - D qdot, so (tau - tau_G).qdot = -D |qdot|^2 <= 0.
+            let power: f64 = (0..n).map(|j| (out.tau[j] - g[j]) * qdot[j]).sum();
+            let scale: f64 = (0..n)
+                .map(|j| (d_iv[j] * qdot[j] * qdot[j]).abs() + (g[j] * qdot[j]).abs())
+                .sum();
+            prop_assert!(
+                power <= 1e-12 * scale,
+                "step {}: class IV power {} > 0 on {:?}",
+                k,
+                power,
+                s
+            );
+        }
+    }
+    Ok(())
+}
+
 fn fuzz_nervous(name: &str, n_cases: u32) {
     let loaded = common::load(name);
     let prep = Prepared::new(&common::CATALOG, loaded).expect("prepare");
@@ -504,44 +629,7 @@ fn fuzz_nervous(name: &str, n_cases: u32) {
     let check = |steps: Vec<StepInput>| -> Result<(), TestCaseError> {
         let mut nervous = Nervous::new(&cfg, n, &vec![0.1; n], dt).expect("valid config");
         for (k, s) in steps.iter().enumerate() {
-            let mut jac = jac0.clone();
-            for r in 0..3 {
-                for c in 0..n {
-                    jac[(r, c)] = s.jac[r * n + c];
-                }
-            }
-            let mut mass = mass0.clone();
-            for r in 0..n {
-                for c in 0..n {
-                    mass[(r, c)] = if s.mass_raw {
-                        s.mass_a[r * n + c]
-                    } else {
-                        // A Aᵀ + I: symmetric positive definite when A is finite.
-                        (0..n)
-                            .map(|i| s.mass_a[r * n + i] * s.mass_a[c * n + i])
-                            .sum::<f64>()
-                            + if r == c { 1.0 } else { 0.0 }
-                    };
-                }
-            }
-            let mut u = s.u_c;
-            if s.normalize_u {
-                let norm = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-                if norm.is_finite() && norm > 1e-6 {
-                    u = [u[0] / norm, u[1] / norm, u[2] / norm];
-                }
-            }
-            let (mut q, mut qdot, mut g) = (s.q.clone(), s.qdot.clone(), s.gravity.clone());
-            match s.wrong_len {
-                1 => q.push(0.0),
-                2 => {
-                    qdot.pop();
-                }
-                3 => g.push(1.0),
-                4 => jac.resize_mut(3, n + 1, 0.0),
-                5 => mass.resize_mut(n, n + 1, 0.0),
-                _ => {}
-            }
+            let (jac, mass, u, q, qdot, g) = step_inputs(s, n, &jac0, &mass0);
             let stim = Stimulus {
                 depth_m: s.depth,
                 object_radius_m: s.radius,
@@ -562,59 +650,7 @@ fn fuzz_nervous(name: &str, n_cases: u32) {
                 Ok(o) => o,
                 Err(_) => return Err(TestCaseError::fail(format!("step {k} panicked on {s:?}"))),
             };
-            prop_assert_eq!(out.tau.len(), n);
-            for (j, &limit) in limits.iter().enumerate().take(n) {
-                let t = out.tau[j];
-                prop_assert!(t.is_finite(), "step {}: tau[{}] = {} on {:?}", k, j, t, s);
-                prop_assert!(
-                    t.abs() <= limit * (1.0 + 1e-12),
-                    "step {}: |tau[{}]| = {} > limit {}",
-                    k,
-                    j,
-                    t.abs(),
-                    limit
-                );
-            }
-            let inputs_ok = s.wrong_len == 0
-                && s.depth.is_finite()
-                && s.depth >= 0.0
-                && s.radius.is_finite()
-                && s.radius > 0.0
-                && s.t_ac.is_finite()
-                && all_finite(&q)
-                && all_finite(&qdot)
-                && all_finite(&g)
-                && all_finite(mass.as_slice());
-            if !inputs_ok {
-                prop_assert!(
-                    out.fault.is_some(),
-                    "step {}: bad input not reported: {:?}",
-                    k,
-                    s
-                );
-                prop_assert_eq!(out.pain, PainClass::IV, "a fault latches class IV");
-            }
-            if out.pain == PainClass::IV {
-                prop_assert!(out.k_d.iter().all(|&x| x == 0.0), "K_d = 0 in class IV");
-                prop_assert!(
-                    out.tau_ff.iter().all(|&x| x == 0.0),
-                    "tau_ff = 0 in class IV"
-                );
-                if inputs_ok && out.saturated == 0 {
-                    // Passive: tau = tau_G - D qdot, so (tau - tau_G).qdot = -D |qdot|^2 <= 0.
-                    let power: f64 = (0..n).map(|j| (out.tau[j] - g[j]) * qdot[j]).sum();
-                    let scale: f64 = (0..n)
-                        .map(|j| (d_iv[j] * qdot[j] * qdot[j]).abs() + (g[j] * qdot[j]).abs())
-                        .sum();
-                    prop_assert!(
-                        power <= 1e-12 * scale,
-                        "step {}: class IV power {} > 0 on {:?}",
-                        k,
-                        power,
-                        s
-                    );
-                }
-            }
+            check_output(k, s, &out, &limits, &d_iv, (&q, &qdot, &g, &mass))?;
         }
         Ok(())
     };

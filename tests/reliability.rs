@@ -167,9 +167,9 @@ fn layers(v: &mut Value) -> &mut Value {
     &mut v["arns"]["tissue"]["layers"]
 }
 
-fn cases() -> Vec<Case> {
+fn cases_1() -> Vec<Case> {
     let fig5_text = pretty(&fig5());
-    let mut c = vec![
+    vec![
         // --- JSON syntax and shape
         text_case(
             "json-syntax-error",
@@ -253,6 +253,11 @@ fn cases() -> Vec<Case> {
                 "invalid type: string \"long\", expected f64",
             ],
         ),
+    ]
+}
+
+fn cases_2() -> Vec<Case> {
+    vec![
         json_case(
             "json-wrong-type-list",
             "`\"joints\": 5` instead of a list of names",
@@ -337,6 +342,11 @@ fn cases() -> Vec<Case> {
             |v| layers(v)[2]["thickness_m"] = (-0.002).into(),
             &["arns.tissue.layers[2].thickness_m", "got -0.002"],
         ),
+    ]
+}
+
+fn cases_3() -> Vec<Case> {
+    vec![
         json_case(
             "value-youngs-modulus-zero",
             "`youngs_modulus_pa: 0` in tissue layer 0",
@@ -424,6 +434,11 @@ fn cases() -> Vec<Case> {
             |v| v["events"][0]["at_s"] = (-1.0).into(),
             &["events[0].at_s", "-1 is not a finite number ≥ 0"],
         ),
+    ]
+}
+
+fn cases_4() -> Vec<Case> {
+    vec![
         json_case(
             "event-unknown-mocap-body",
             "a press by the mocap body `thumb`, which the model lacks",
@@ -437,7 +452,7 @@ fn cases() -> Vec<Case> {
             fig5(),
             |v| {
                 v["events"] = json!([{"at_s": 0.0, "action": {"move_mocap":
-                    {"body": "object", "to_m": [0, 0, 0], "duration_s": 1.0}}}])
+                {"body": "object", "to_m": [0, 0, 0], "duration_s": 1.0}}}])
             },
             &[
                 "events[0].action.move_mocap.body",
@@ -457,7 +472,7 @@ fn cases() -> Vec<Case> {
             fig5(),
             |v| {
                 v["events"] = json!([{"at_s": 0.0, "action": {"set_temperature":
-                    {"body": "object", "celsius": -300.0}}}])
+                {"body": "object", "celsius": -300.0}}}])
             },
             &[
                 "events[0].action.set_temperature.celsius",
@@ -514,96 +529,106 @@ fn cases() -> Vec<Case> {
             |v| v["robot"]["tissue_geoms"][0] = "skin".into(),
             &["robot.tissue_geoms[0]", "no geom named \"skin\""],
         ),
-        json_case(
-            "robot-unknown-keyframe",
-            "`robot.keyframe` = `away`",
-            press(),
-            |v| v["robot"]["keyframe"] = "away".into(),
-            &["robot.keyframe", "no keyframe named \"away\""],
-        ),
-        // --- models
-        json_case(
-            "model-missing",
-            "`model: no_such_model.xml`",
-            fig5(),
-            |v| v["model"] = "no_such_model.xml".into(),
-            &[
-                "at `model`",
-                "\"no_such_model.xml\" is neither a file",
-                "embedded model",
-            ],
-        ),
-        model_case(
-            "model-text-file",
-            "`model` is a plain text file",
-            "not_a_model.txt",
-            &["at `model`", "MuJoCo cannot load not_a_model.txt"],
-        ),
-        model_case(
-            "model-not-mjcf",
-            "`model` is XML (HTML), not MJCF",
-            "not_mjcf.xml",
-            &["at `model`", "MuJoCo cannot load not_mjcf.xml"],
-        ),
-        model_case(
-            "model-unknown-attribute",
-            "an MJCF joint with the misspelt attribute `stiffnes`",
-            "unknown_attribute.xml",
-            &[
-                "at `model`",
-                "MuJoCo cannot load unknown_attribute.xml",
-                "stiffnes",
-            ],
-        ),
-        model_case(
-            "model-negative-mass",
-            "an MJCF geom with `mass=\"-4.5\"`",
-            "negative_mass.xml",
-            &["at `model`", "MuJoCo cannot load negative_mass.xml", "mass"],
-        ),
-        // --- scenario argument
-        cli_case(
-            "scenario-file-missing",
-            "`arns run missing.json`",
-            &["run", "missing.json", "--no-rrd", "--csv", "out/t.csv"],
-            &["missing.json", "cannot read scenario file", "No such file"],
-        ),
-        cli_case(
-            "scenario-unknown-name",
-            "`arns run finger-pres` (typo)",
-            &["run", "finger-pres", "--no-rrd", "--csv", "out/t.csv"],
-            &[
-                "finger-pres",
-                "no embedded scenario of that name",
-                "finger-press",
-            ],
-        ),
-        cli_case(
-            "scenario-is-directory",
-            "`arns run out/` (a directory)",
-            &["run", "out/", "--no-rrd"],
-            &["out/", "cannot read scenario file"],
-        ),
-        // --- outputs
-        cli_case(
-            "rrd-device-full",
-            "`--csv out/t.csv --rrd /dev/full` (the `.rrd` cannot be written; the CSV was already open)",
-            &["run", "paper-fig5", "--csv", "out/t.csv", "--rrd", "/dev/full"],
-            &["--rrd /dev/full", "No space left on device"],
-        ),
-        // --- command line
-        cli_case(
-            "cli-unknown-flag",
-            "`arns run paper-fig5 --frobnicate`",
-            &["run", "paper-fig5", "--frobnicate"],
-            &["unexpected argument '--frobnicate'"],
-        ),
-        cli_case(
-            "cli-rrd-and-no-rrd",
-            "`--rrd out/r.rrd --no-rrd`",
-            &["run", "paper-fig5", "--rrd", "out/r.rrd", "--no-rrd"],
-            &["--rrd <PATH>", "cannot be used with", "--no-rrd"],
-        ),
+    ]
+}
+
+fn cases_5() -> Vec<Case> {
+    vec![
+    json_case(
+        "robot-unknown-keyframe",
+        "`robot.keyframe` = `away`",
+        press(),
+        |v| v["robot"]["keyframe"] = "away".into(),
+        &["robot.keyframe", "no keyframe named \"away\""],
+    ),
+    // --- models
+    json_case(
+        "model-missing",
+        "`model: no_such_model.xml`",
+        fig5(),
+        |v| v["model"] = "no_such_model.xml".into(),
+        &[
+            "at `model`",
+            "\"no_such_model.xml\" is neither a file",
+            "embedded model",
+        ],
+    ),
+    model_case(
+        "model-text-file",
+        "`model` is a plain text file",
+        "not_a_model.txt",
+        &["at `model`", "MuJoCo cannot load not_a_model.txt"],
+    ),
+    model_case(
+        "model-not-mjcf",
+        "`model` is XML (HTML), not MJCF",
+        "not_mjcf.xml",
+        &["at `model`", "MuJoCo cannot load not_mjcf.xml"],
+    ),
+    model_case(
+        "model-unknown-attribute",
+        "an MJCF joint with the misspelt attribute `stiffnes`",
+        "unknown_attribute.xml",
+        &[
+            "at `model`",
+            "MuJoCo cannot load unknown_attribute.xml",
+            "stiffnes",
+        ],
+    ),
+    model_case(
+        "model-negative-mass",
+        "an MJCF geom with `mass=\"-4.5\"`",
+        "negative_mass.xml",
+        &["at `model`", "MuJoCo cannot load negative_mass.xml", "mass"],
+    ),
+    // --- scenario argument
+    cli_case(
+        "scenario-file-missing",
+        "`arns run missing.json`",
+        &["run", "missing.json", "--no-rrd", "--csv", "out/t.csv"],
+        &["missing.json", "cannot read scenario file", "No such file"],
+    ),
+    cli_case(
+        "scenario-unknown-name",
+        "`arns run finger-pres` (typo)",
+        &["run", "finger-pres", "--no-rrd", "--csv", "out/t.csv"],
+        &[
+            "finger-pres",
+            "no embedded scenario of that name",
+            "finger-press",
+        ],
+    ),
+    cli_case(
+        "scenario-is-directory",
+        "`arns run out/` (a directory)",
+        &["run", "out/", "--no-rrd"],
+        &["out/", "cannot read scenario file"],
+    ),
+    // --- outputs
+    cli_case(
+        "rrd-device-full",
+        "`--csv out/t.csv --rrd /dev/full` (the `.rrd` cannot be written; the CSV was already open)",
+        &["run", "paper-fig5", "--csv", "out/t.csv", "--rrd", "/dev/full"],
+        &["--rrd /dev/full", "No space left on device"],
+    ),
+    // --- command line
+    cli_case(
+        "cli-unknown-flag",
+        "`arns run paper-fig5 --frobnicate`",
+        &["run", "paper-fig5", "--frobnicate"],
+        &["unexpected argument '--frobnicate'"],
+    ),
+    cli_case(
+        "cli-rrd-and-no-rrd",
+        "`--rrd out/r.rrd --no-rrd`",
+        &["run", "paper-fig5", "--rrd", "out/r.rrd", "--no-rrd"],
+        &["--rrd <PATH>", "cannot be used with", "--no-rrd"],
+    ),
+    ]
+}
+
+fn cases_6() -> Vec<Case> {
+    vec![
         cli_case(
             "cli-missing-flag-value",
             "`--csv` without a path",
@@ -676,7 +701,24 @@ fn cases() -> Vec<Case> {
             &["run", "paper-fig5", "--no-rrd", "--csv", "out"],
             &["--csv out", "is a directory"],
         ),
-    ];
+    ]
+}
+
+/// Every bad-input case, sorted by name. `cases_1` … `cases_6` hold them in the order of their
+/// sections (JSON shape, physical values, events, robot wiring, models, scenario argument,
+/// outputs, command line, output paths), a few sections per function.
+fn cases() -> Vec<Case> {
+    let mut c: Vec<Case> = [
+        cases_1(),
+        cases_2(),
+        cases_3(),
+        cases_4(),
+        cases_5(),
+        cases_6(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     c.sort_by_key(|c| c.name);
     c
 }

@@ -537,9 +537,9 @@ impl Recorder for OnlyFinger {
     }
 }
 
-#[test]
-fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
-    let dir = common::scratch("replay-roundtrip");
+/// Runs finger-press into `dir/run.csv`, checking that every tissue contact is the finger's
+/// pad (so that r_c = 8 mm is the whole stimulus); returns the CSV and the scenario's `arns`.
+fn run_finger_press_touched_only_by_the_finger(dir: &Path) -> (PathBuf, ArnsConfig) {
     let run_csv = dir.join("run.csv");
     let loaded = common::load("finger-press");
     let arns_cfg = loaded.scenario.arns.clone();
@@ -571,6 +571,13 @@ fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
         "every tissue contact lies on the finger pad (off by up to {} m): no other object",
         only.worst_m
     );
+    (run_csv, arns_cfg)
+}
+
+#[test]
+fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
+    let dir = common::scratch("replay-roundtrip");
+    let (run_csv, arns_cfg) = run_finger_press_touched_only_by_the_finger(&dir);
 
     // The stimulus: the run's own t, depth_m, t_ac text, r_c = the finger's 8 mm.
     let (h, run_rows) = common::read_csv(&run_csv);
@@ -759,8 +766,14 @@ fn bad_rows_exit_2_name_file_line_and_column_and_leave_no_output() {
             stderr(&o)
         );
     }
-    // A bad row deep in a long file: the rows before it were already streamed out, and are
-    // removed again.
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A bad row deep in a long file: the rows before it were already streamed out, and are
+/// removed again.
+#[test]
+fn a_bad_row_late_in_a_long_file_leaves_no_output() {
+    let dir = common::scratch("replay-bad-late");
     let mut long = String::from("t,depth_m\n");
     for k in 0..5000 {
         long.push_str(&format!("{:?},0\n", k as f64 * 1e-3));

@@ -453,6 +453,16 @@ impl ArnsConfig {
             ));
         }
         let n = n_joints;
+        self.validate_tissue()?;
+        self.validate_spiking()?;
+        self.validate_interpretation()?;
+        self.validate_thermal(n)?;
+        self.validate_control(n)?;
+        Ok(())
+    }
+
+    /// The tissue section.
+    fn validate_tissue(&self) -> Result<(), ConfigError> {
         // Tissue.
         let t = &self.tissue;
         for (i, l) in t.layers.iter().enumerate() {
@@ -519,6 +529,11 @@ impl ArnsConfig {
             t.object_poisson_ratio.is_finite() && (0.0..0.5).contains(&t.object_poisson_ratio),
             "in [0, 0.5)",
         )?;
+        Ok(())
+    }
+
+    /// The spiking section.
+    fn validate_spiking(&self) -> Result<(), ConfigError> {
         // Spiking.
         let s = &self.spiking;
         check(
@@ -540,6 +555,11 @@ impl ArnsConfig {
                 "in [2, 16777216]",
             ));
         }
+        Ok(())
+    }
+
+    /// The interpretation section.
+    fn validate_interpretation(&self) -> Result<(), ConfigError> {
         // Interpretation.
         let it = &self.interpretation;
         for (i, th) in it.thresholds.iter().enumerate() {
@@ -585,6 +605,11 @@ impl ArnsConfig {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The thermal section.
+    fn validate_thermal(&self, n: usize) -> Result<(), ConfigError> {
         // Thermal.
         let th = &self.thermal;
         check(
@@ -615,6 +640,11 @@ impl ArnsConfig {
             .validate("thermal.default_sign", n, "+1 or -1", |v| {
                 v == 1.0 || v == -1.0
             })?;
+        Ok(())
+    }
+
+    /// The control section, for `n` joints.
+    fn validate_control(&self, n: usize) -> Result<(), ConfigError> {
         // Control.
         let c = &self.control;
         c.k_ref_nm_per_rad

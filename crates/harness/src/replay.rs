@@ -431,7 +431,38 @@ impl<R: BufRead> StimulusReader<R> {
         }
     }
 
-    fn parse_row(&mut self) -> Result<Sample, ReplayError> {
+    /// t strictly after the previous row's, at the uniform step T_s of the first two rows.
+    fn check_time(&mut self, t: f64) -> Result<(), ReplayError> {
+        if let Some(prev) = self.prev_t {
+            if t <= prev {
+                return Err(self.value_err(
+                    "t",
+                    format!(
+                        "t = {t} s is not after the previous t = {prev} s, expected strictly increasing times"
+                    ),
+                ));
+            }
+            let step = t - prev;
+            match self.dt_s {
+                None => self.dt_s = Some(step),
+                Some(dt) => {
+                    if (step - dt).abs() > DT_TOLERANCE_S {
+                        return Err(self.value_err(
+                            "t",
+                            format!(
+                                "t = {t} s is {step} s after the previous t = {prev} s, expected the uniform step T_s = t[1] − t[0] = {dt} s (within {DT_TOLERANCE_S} s)"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The row's cells in input-column order (t, depth_m, radius_m, t_ac), or an error naming
+    /// the missing or extra column.
+    fn cells(&self) -> Result<[&str; 4], ReplayError> {
         let l = &self.layout;
         let text = self.buf.trim_end_matches(['\n', '\r']);
         let mut cells: [&str; 4] = [""; 4];
@@ -479,6 +510,12 @@ impl<R: BufRead> StimulusReader<R> {
                 message,
             });
         }
+        Ok(cells)
+    }
+
+    fn parse_row(&mut self) -> Result<Sample, ReplayError> {
+        let cells = self.cells()?;
+        let l = &self.layout;
         let number = |name: &str, s: &str| -> Result<f64, ReplayError> {
             if s.is_empty() {
                 return Err(self.value_err(name, "empty value, expected a finite number".into()));
@@ -521,30 +558,7 @@ impl<R: BufRead> StimulusReader<R> {
             Some(_) => number("t_ac", cells[3])?,
             None => DEFAULT_T_AC_COUNTS,
         };
-        if let Some(prev) = self.prev_t {
-            if t <= prev {
-                return Err(self.value_err(
-                    "t",
-                    format!(
-                        "t = {t} s is not after the previous t = {prev} s, expected strictly increasing times"
-                    ),
-                ));
-            }
-            let step = t - prev;
-            match self.dt_s {
-                None => self.dt_s = Some(step),
-                Some(dt) => {
-                    if (step - dt).abs() > DT_TOLERANCE_S {
-                        return Err(self.value_err(
-                            "t",
-                            format!(
-                                "t = {t} s is {step} s after the previous t = {prev} s, expected the uniform step T_s = t[1] − t[0] = {dt} s (within {DT_TOLERANCE_S} s)"
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
+        self.check_time(t)?;
         self.prev_t = Some(t);
         self.rows += 1;
         Ok(Sample {

@@ -490,6 +490,42 @@ impl PainController {
         count
     }
 
+    /// τ_p, Eqs. (21)–(23): rises with the stimulus at once, falls only by the recovery
+    /// branch's constant deceleration τ̈_r (see the module doc, "τ_p hand-off"). Uses
+    /// `self.dir` = J_cᵀ u_c of this step.
+    fn update_tau_p(&mut self, ci: usize, engaged: bool, s: &SpikeState) {
+        let (n, dt) = (self.n, self.dt_s);
+        let g = &self.classes[ci];
+        let kt = if engaged {
+            g.k_tau.dot(&paired_with_rate(s, &self.prev_s))
+        } else {
+            0.0
+        };
+        self.prev_s = *s;
+        for j in 0..n {
+            // f_p = (k_τ·s) u_c; J_cᵀ f_p pushes the robot along +u_c, away.
+            let drive = if engaged { kt * self.dir[j] } else { 0.0 };
+            let t = self.tau_p[j];
+            let same_side = drive * t >= 0.0;
+            if same_side && drive.abs() >= t.abs() {
+                self.tau_p[j] = drive;
+                self.tau_p_speed[j] = 0.0;
+            } else {
+                self.tau_p_speed[j] += g.tau_acc[j] * dt;
+                let mag = t.abs() - self.tau_p_speed[j] * dt;
+                let floor = if same_side { drive.abs() } else { 0.0 };
+                if mag > floor {
+                    self.tau_p[j] = t.signum() * mag;
+                } else if floor > 0.0 {
+                    self.tau_p[j] = drive;
+                } else {
+                    self.tau_p[j] = 0.0;
+                    self.tau_p_speed[j] = 0.0;
+                }
+            }
+        }
+    }
+
     /// One step of Eqs. (15)–(24) for classes I–III. Returns the saturated-joint count, or
     /// `Err(NotSpd)` if √M failed (the caller then switches to the safe state).
     pub fn step(&mut self, inp: &ControlInput<'_>) -> Result<u32, NotSpd> {
@@ -557,36 +593,7 @@ impl PainController {
         for j in 0..n {
             self.k_d[j] = (self.k_ref[j] + self.dk[j]).min(self.k_max[j]);
         }
-        // --- τ_p, Eqs. (21)–(23): rises with the stimulus at once, falls only by the
-        // recovery branch's constant deceleration τ̈_r (see the module doc, "τ_p hand-off").
-        let kt = if engaged {
-            g.k_tau.dot(&paired_with_rate(inp.s, &self.prev_s))
-        } else {
-            0.0
-        };
-        self.prev_s = *inp.s;
-        for j in 0..n {
-            // f_p = (k_τ·s) u_c; J_cᵀ f_p pushes the robot along +u_c, away.
-            let drive = if engaged { kt * self.dir[j] } else { 0.0 };
-            let t = self.tau_p[j];
-            let same_side = drive * t >= 0.0;
-            if same_side && drive.abs() >= t.abs() {
-                self.tau_p[j] = drive;
-                self.tau_p_speed[j] = 0.0;
-            } else {
-                self.tau_p_speed[j] += g.tau_acc[j] * dt;
-                let mag = t.abs() - self.tau_p_speed[j] * dt;
-                let floor = if same_side { drive.abs() } else { 0.0 };
-                if mag > floor {
-                    self.tau_p[j] = t.signum() * mag;
-                } else if floor > 0.0 {
-                    self.tau_p[j] = drive;
-                } else {
-                    self.tau_p[j] = 0.0;
-                    self.tau_p_speed[j] = 0.0;
-                }
-            }
-        }
+        self.update_tau_p(ci, engaged, inp.s);
         // --- τ_comp, Eq. (24): class I, in contact only.
         let comp_on = inp.class == PainClass::I && inp.in_contact;
         if comp_on && !self.comp_active {
