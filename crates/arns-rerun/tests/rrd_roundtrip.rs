@@ -8,40 +8,6 @@ use arns_rerun::{
 };
 use harness::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
 
-/// Counts heap allocations made by the current thread (the recorder's own background threads
-/// are not counted: only what the control loop's thread pays).
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCS_ON_THIS_THREAD: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread-local
-// `Cell` (no allocation, no re-entrancy).
-unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCS_ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as ours.
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new: usize) -> *mut u8 {
-        let _ = ALLOCS_ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as ours.
-        unsafe { std::alloc::System.realloc(ptr, layout, new) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        // SAFETY: same contract as ours.
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocs_on_this_thread() -> u64 {
-    ALLOCS_ON_THIS_THREAD.with(std::cell::Cell::get)
-}
-
 const DT_S: f64 = 0.001;
 /// More than two batches ([`rr::BATCH_STEPS`]), so the readback joins several chunks per entity.
 const STEPS: u64 = 9000;
@@ -217,10 +183,11 @@ fn write_run_counting(
             xpos: &xpos,
             xquat: &xquat,
         };
-        let before = allocs_on_this_thread();
-        rec.record_step(&r).unwrap();
+        // Allocations of this thread only (`allocation-counter`): the recorder's background
+        // threads do not count.
+        let info = allocation_counter::measure(|| rec.record_step(&r).unwrap());
         if counted.contains(&k) {
-            allocs += allocs_on_this_thread() - before;
+            allocs += info.count_total;
         }
         for ev in evs.iter().filter(|e| e.step == k) {
             rec.record_event(ev).unwrap();
@@ -237,22 +204,36 @@ fn expected_event_texts(steps: u64) -> Vec<(i64, String)> {
         .collect()
 }
 
-#[test]
-fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
-    let path = out_path("complete.rrd");
-    let mut rec = write_run(&path, STEPS);
-    rec.finish(true).unwrap();
-    drop(rec);
+/// Poses at 60 Hz of simulated time, not every step: 9 s × 60 = 540 (t = 0 included).
+fn assert_poses_at_60_hz(rrd: &readback::RrdContents) {
+    let duration_s = STEPS as f64 * DT_S;
+    for b in BODIES {
+        let poses = rrd.translations(&format!("world/bodies/{b}"));
+        let expect = duration_s * POSE_RATE_HZ;
+        assert!(
+            (poses.len() as f64 - expect).abs() <= 1.0,
+            "{b}: {} poses, expected ≈ {expect}",
+            poses.len()
+        );
+        // Consecutive poses are 1/60 s apart (16 or 17 steps at 1 kHz).
+        assert!(poses
+            .windows(2)
+            .all(|w| (16..=17).contains(&(w[1].0 - w[0].0))));
+    }
+}
 
-    let rrd = readback::open(&path).unwrap();
-    assert_eq!(rrd.application_id, rr::APPLICATION_ID);
-    assert_eq!(rrd.recording_id, rr::recording_id_for(&meta()));
-    assert_eq!(
-        rrd.blueprint_application_id.as_deref(),
-        Some(rr::APPLICATION_ID)
-    );
+/// The per-joint signal groups (one instance per joint).
+const JOINT_GROUPS: [&str; 5] = [
+    rr::ENTITY_JOINT_Q,
+    rr::ENTITY_JOINT_Q_D,
+    rr::ENTITY_STIFFNESS_K_D,
+    rr::ENTITY_TORQUE_TAU_FF,
+    rr::ENTITY_TORQUE_TAU,
+];
 
-    // Entity paths.
+/// Every entity the recorder documents is in the file: the scene, the contact, the pain lanes,
+/// the events, every signal group and every body and geom.
+fn assert_every_entity_present(rrd: &readback::RrdContents) {
     let paths = rrd.entity_paths();
     let mut expected: Vec<String> = vec![
         "world".into(),
@@ -270,14 +251,7 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     for s in ["depth_m", "force_n", "stress_pa"] {
         expected.push(format!("signals/contact/{s}"));
     }
-    let joint_groups = [
-        rr::ENTITY_JOINT_Q,
-        rr::ENTITY_JOINT_Q_D,
-        rr::ENTITY_STIFFNESS_K_D,
-        rr::ENTITY_TORQUE_TAU_FF,
-        rr::ENTITY_TORQUE_TAU,
-    ];
-    expected.extend(joint_groups.iter().map(|g| g.to_string()));
+    expected.extend(JOINT_GROUPS.iter().map(|g| g.to_string()));
     for b in scene().bodies {
         expected.push(format!("world/bodies/{}", b.name));
         for g in b.geoms {
@@ -289,6 +263,24 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         missing.is_empty(),
         "missing entities {missing:?}; present: {paths:?}"
     );
+}
+
+#[test]
+fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
+    let path = out_path("complete.rrd");
+    let mut rec = write_run(&path, STEPS);
+    rec.finish(true).unwrap();
+    drop(rec);
+
+    let rrd = readback::open(&path).unwrap();
+    assert_eq!(rrd.application_id, rr::APPLICATION_ID);
+    assert_eq!(rrd.recording_id, rr::recording_id_for(&meta()));
+    assert_eq!(
+        rrd.blueprint_application_id.as_deref(),
+        Some(rr::APPLICATION_ID)
+    );
+
+    assert_every_entity_present(&rrd);
 
     // One pain-class sample per control step, equal to what was written, in order.
     let classes = readback::read_pain_classes(&path).unwrap();
@@ -308,7 +300,7 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     assert!((q1[1234].1 - (1.234f64 + 1.0).sin()).abs() < 1e-12);
     // Every row of a per-joint group holds one instance per joint, of every step.
     let scalars_comp = rerun::Scalars::descriptor_scalars().component;
-    for g in joint_groups {
+    for g in JOINT_GROUPS {
         let counts = rrd.instance_counts(g, scalars_comp);
         assert_eq!(counts.len(), STEPS as usize, "{g}");
         assert!(counts.iter().all(|(_, n)| *n == JOINTS.len()), "{g}");
@@ -349,21 +341,7 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
         lanes(&[(0, "I"), (1800, "II")])
     );
 
-    // Poses at 60 Hz of simulated time, not every step: 9 s × 60 = 540 (t = 0 included).
-    let duration_s = STEPS as f64 * DT_S;
-    for b in BODIES {
-        let poses = rrd.translations(&format!("world/bodies/{b}"));
-        let expect = duration_s * POSE_RATE_HZ;
-        assert!(
-            (poses.len() as f64 - expect).abs() <= 1.0,
-            "{b}: {} poses, expected ≈ {expect}",
-            poses.len()
-        );
-        // Consecutive poses are 1/60 s apart (16 or 17 steps at 1 kHz).
-        assert!(poses
-            .windows(2)
-            .all(|w| (16..=17).contains(&(w[1].0 - w[0].0))));
-    }
+    assert_poses_at_60_hz(&rrd);
 
     // Contact point: drawn while in contact, emptied when each contact ends.
     let counts = rrd.instance_counts(
@@ -457,12 +435,10 @@ fn record_step_does_not_allocate_between_batched_sends() {
     // contact starts (600, 1800) and ends (1200, 2100).
     const { assert!(rr::BATCH_STEPS > 2200) };
     let batch = rr::BATCH_STEPS as u64;
-    let before = allocs_on_this_thread();
-    std::hint::black_box(vec![1u8; 16]);
-    assert!(
-        allocs_on_this_thread() > before,
-        "the allocation counter counts"
-    );
+    let probe = allocation_counter::measure(|| {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert!(probe.count_total > 0, "the allocation counter counts");
     let path = out_path("alloc.rrd");
     let (mut rec, allocs) = write_run_counting(&path, batch + 100, 1..batch - 1);
     assert_eq!(

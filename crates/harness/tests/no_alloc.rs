@@ -1,61 +1,33 @@
 //! No control step allocates: `Simulation::step` on finger-press, ordinary steps and steps
 //! with events alike (scripted labels, contact begins/lost, pain-class transitions), and a
-//! restored snapshot steps without allocating too. Its own test binary, with a counting
-//! global allocator and one test, so no other test's allocations are counted.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+//! restored snapshot steps without allocating too. `allocation-counter` counts the
+//! allocations of the stepping thread only.
 
 use harness::Simulation;
 
 mod common;
-
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 /// Steps `sim` to its scenario's end; returns (steps, allocating steps as (step, count),
 /// steps with events, transitions seen).
 fn step_counting(sim: &mut Simulation, steps: u64) -> (u64, Vec<(u64, u64)>, u64, u64) {
     let (mut done, mut allocating, mut event_steps, mut transitions) = (0, Vec::new(), 0, 0);
     while sim.steps_done() < steps {
-        let before = ALLOCS.load(Ordering::Relaxed);
-        let out = sim.step().expect("step");
-        let d = ALLOCS.load(Ordering::Relaxed) - before;
-        let k = out.record.step;
-        if !out.events.is_empty() {
+        let (mut k, mut events, mut trans) = (0, 0, 0);
+        let d = allocation_counter::measure(|| {
+            let out = sim.step().expect("step");
+            k = out.record.step;
+            events = out.events.len();
+            trans = out
+                .events
+                .iter()
+                .filter(|e| matches!(e.kind, harness::record::EventKind::Transition { .. }))
+                .count() as u64;
+        })
+        .count_total;
+        if events > 0 {
             event_steps += 1;
         }
-        transitions += out
-            .events
-            .iter()
-            .filter(|e| matches!(e.kind, harness::record::EventKind::Transition { .. }))
-            .count() as u64;
+        transitions += trans;
         if d > 0 {
             allocating.push((k, d));
         }
@@ -66,6 +38,10 @@ fn step_counting(sim: &mut Simulation, steps: u64) -> (u64, Vec<(u64, u64)>, u64
 
 #[test]
 fn no_step_allocates_events_and_restored_snapshots_included() {
+    let probe = allocation_counter::measure(|| {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert!(probe.count_total > 0, "the allocation counter counts");
     // 9.5 s: the move, the light press with I → II → I, the start of the moderate one.
     let prep = common::prepared("finger-press", Some(9.5));
     let steps = prep.scenario.steps();

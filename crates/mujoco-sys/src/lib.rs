@@ -16,7 +16,11 @@
 
 #![allow(non_upper_case_globals, non_camel_case_types, non_snake_case)]
 #![allow(clippy::all, rustdoc::all, missing_docs, missing_debug_implementations)]
+// Generated code: bindgen writes no SAFETY comments.
+#![allow(clippy::undocumented_unsafe_blocks)]
 #![allow(unsafe_op_in_unsafe_fn)]
+// An FFI crate: generated `extern` declarations and layout checks are unsafe code by nature.
+#![allow(unsafe_code)]
 
 include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
 

@@ -15,6 +15,8 @@
 //! MuJoCo's fatal errors (`mju_error`) never end the process: see [`install_handlers`].
 //! Units are SI (m, kg, s, N, rad) throughout; quaternions are (w, x, y, z).
 
+// The safe wrapper over the FFI: its `unsafe` blocks each carry a `// SAFETY:` comment.
+#![allow(unsafe_code)]
 #![warn(missing_docs)]
 
 mod data;

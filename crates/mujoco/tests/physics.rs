@@ -1,4 +1,6 @@
 //! Physics checks of the safe wrapper against hand-computed values.
+// Tests of the FFI crate: they call raw MuJoCo functions to build reference values.
+#![allow(unsafe_code)]
 
 mod common;
 
