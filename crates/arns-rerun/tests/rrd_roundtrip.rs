@@ -484,7 +484,7 @@ fn short_joint_slices_are_rejected_not_recorded() {
 }
 
 /// Recorder cost per control step (7 joints, 8 bodies, 60 Hz poses): run with
-/// `cargo test --release -p arns-harness --test rrd_roundtrip -- --ignored --nocapture`.
+/// `cargo test --release -p arns-rerun --test rrd_roundtrip -- --ignored --nocapture`.
 #[test]
 #[ignore = "timing, not a check"]
 fn overhead_per_step() {

@@ -14,7 +14,7 @@
 //! panics otherwise, also in its smoke run under `cargo test --all-targets`. (That no step
 //! allocates is a test: `crates/harness/tests/no_alloc.rs`.)
 //!
-//! Run: `cargo bench -p arns-harness --bench loop` (without `--bench` in its arguments, as
+//! Run: `cargo bench -p harness --bench loop` (without `--bench` in its arguments, as
 //! under `cargo test --all-targets`, it only does a 2.5 s smoke run).
 
 use std::time::Instant;

@@ -3,7 +3,7 @@
 //! Generated at build time by bindgen from `<mujoco/mujoco.h>`; everything matching `mj.*`
 //! plus the `mju_user_error` / `mju_user_warning` handler globals. All functions use the
 //! `"C-unwind"` ABI so that a Rust panic raised inside an error handler may unwind through
-//! MuJoCo's frames to a `catch_unwind` in the safe wrapper (`mujoco-safe`).
+//! MuJoCo's frames to a `catch_unwind` in the safe wrapper (crate `mujoco`).
 //!
 //! Enums are generated as plain integer constants (`mjtObj`, `mjOBJ_BODY`, ...).
 //! Bindgen's layout tests are kept. Bindgen 0.72 emits them as compile-time assertions
@@ -12,7 +12,7 @@
 //! offset of a generated struct differs from what clang computed from the C headers; the
 //! unit test `layout_checks_are_compiled_in` checks that they are there.
 //!
-//! Everything here is `unsafe`; use the `mujoco-safe` crate instead.
+//! Everything here is `unsafe`; use the `mujoco` crate instead.
 
 #![allow(non_upper_case_globals, non_camel_case_types, non_snake_case)]
 #![allow(clippy::all, rustdoc::all, missing_docs, missing_debug_implementations)]
