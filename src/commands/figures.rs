@@ -149,23 +149,10 @@ fn load(name: &str) -> anyhow::Result<Loaded> {
         .map_err(|e| anyhow!("{e}"))
 }
 
-/// The JSON value at a dotted path (numeric segments index arrays).
+/// The JSON value at a dotted path of the scenario (numeric segments index arrays).
 fn at<'v>(v: &'v mut Value, path: &str) -> anyhow::Result<&'v mut Value> {
-    let mut cur = v;
-    for seg in path.split('.') {
-        cur = match cur {
-            Value::Array(a) => {
-                let i: usize = seg.parse().with_context(|| format!("{path}: {seg}"))?;
-                a.get_mut(i)
-                    .ok_or_else(|| anyhow!("{path}: no element {i}"))?
-            }
-            Value::Object(m) => m
-                .get_mut(seg)
-                .ok_or_else(|| anyhow!("{path}: no field {seg}"))?,
-            _ => return Err(anyhow!("{path}: {seg} is not inside an object or array")),
-        };
-    }
-    Ok(cur)
+    v.pointer_mut(&format!("/{}", path.replace('.', "/")))
+        .ok_or_else(|| anyhow!("{path}: not in the scenario"))
 }
 
 fn class_path(class: usize, parent: &str) -> String {

@@ -206,6 +206,10 @@ impl JsonPath {
 
     /// The value at this path, or (the nearest existing prefix, why the next step fails).
     pub fn lookup<'v>(&self, root: &'v Value) -> Result<&'v Value, (String, String)> {
+        if let Some(v) = root.pointer(&self.pointer()) {
+            return Ok(v);
+        }
+        // Not there: walk it to name the nearest prefix that exists and why the next step fails.
         let mut cur = root;
         for (depth, seg) in self.segments.iter().enumerate() {
             let prefix = render(&self.segments[..depth]);
@@ -260,24 +264,31 @@ impl JsonPath {
         Ok(cur)
     }
 
+    /// The same path as a JSON pointer (RFC 6901: `/a/b/1/c`, `~` and `/` in keys escaped),
+    /// for `serde_json::Value::pointer` / `pointer_mut`.
+    pub fn pointer(&self) -> String {
+        let mut p = String::new();
+        for seg in &self.segments {
+            p.push('/');
+            match seg {
+                Segment::Key(k) => p.push_str(&k.replace('~', "~0").replace('/', "~1")),
+                Segment::Index(i) => {
+                    let _ = write!(p, "{i}");
+                }
+            }
+        }
+        p
+    }
+
     /// Replace the value at this path (which must exist; see [`JsonPath::lookup`]).
     fn set(&self, root: &mut Value, value: Value) -> bool {
-        let mut cur = root;
-        for seg in &self.segments {
-            cur = match (seg, cur) {
-                (Segment::Key(k), Value::Object(map)) => match map.get_mut(k) {
-                    Some(v) => v,
-                    None => return false,
-                },
-                (Segment::Index(i), Value::Array(arr)) => match arr.get_mut(*i) {
-                    Some(v) => v,
-                    None => return false,
-                },
-                _ => return false,
-            };
+        match root.pointer_mut(&self.pointer()) {
+            Some(slot) => {
+                *slot = value;
+                true
+            }
+            None => false,
         }
-        *cur = value;
-        true
     }
 }
 
@@ -865,6 +876,16 @@ pub fn run(
 mod tests {
     use super::*;
     use serde_json::json;
+
+    #[test]
+    fn paths_become_json_pointers() {
+        let p = JsonPath::parse("arns.control.classes[1].k_q.p").unwrap();
+        assert_eq!(p.pointer(), "/arns/control/classes/1/k_q/p");
+        let odd = JsonPath::parse("a/b.c~d[0]").unwrap();
+        assert_eq!(odd.pointer(), "/a~1b/c~0d/0");
+        let v: Value = serde_json::json!({"a/b": {"c~d": [7]}});
+        assert_eq!(odd.lookup(&v), Ok(&serde_json::json!(7)));
+    }
 
     #[test]
     fn paths_parse_and_render() {
