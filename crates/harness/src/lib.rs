@@ -6,6 +6,7 @@
 //! end), `record` (sinks: CSV, summary JSON; the Rerun `.rrd` sink is the `arns-rerun`
 //! crate).
 
+pub mod atomic;
 pub mod baseline;
 pub mod catalog;
 pub mod controller;

@@ -42,14 +42,14 @@
 
 use std::fmt::Write as _;
 use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
 
 use arns_core::config::PerJoint;
 use arns_core::spiking::Channel;
 use arns_core::{ArnsConfig, Perception};
 
-use crate::record::csv::with_suffix;
+use crate::atomic::{with_suffix, AtomicFile, PARTIAL};
 
 /// Object radius r_c used when the stimulus has no `radius_m` column, m.
 pub const DEFAULT_RADIUS_M: f64 = 0.1;
@@ -700,35 +700,29 @@ pub fn check_file(input: &Path) -> Result<Stats, ReplayError> {
 pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stats, ReplayError> {
     let mut reader = StimulusReader::open(input)?;
     let out_name = output.display().to_string();
-    let partial = with_suffix(output, ".partial");
     let write_err = |source| ReplayError::Write {
         file: out_name.clone(),
         source,
     };
-    let f = File::create(&partial).map_err(|source| ReplayError::Write {
-        file: partial.display().to_string(),
+    let mut out = AtomicFile::create(output).map_err(|source| ReplayError::Write {
+        file: with_suffix(output, PARTIAL).display().to_string(),
         source,
     })?;
-    let result = (|| {
-        let mut out = BufWriter::with_capacity(1 << 16, f);
-        out.write_all(OUTPUT_HEADER.as_bytes())
-            .and_then(|()| out.write_all(b"\n"))
-            .map_err(write_err)?;
-        let mut line = String::with_capacity(256);
-        let stats = replay(&mut reader, cfg, |row| {
-            line.clear();
-            row.write_csv(&mut line);
-            out.write_all(line.as_bytes()).map_err(write_err)
-        })?;
-        out.flush().map_err(write_err)?;
-        let f = out.into_inner().map_err(|e| write_err(e.into_error()))?;
-        f.sync_all().map_err(write_err)?;
-        drop(f);
-        std::fs::rename(&partial, output).map_err(write_err)?;
-        Ok(stats)
-    })();
+    let mut line = String::with_capacity(256);
+    let written = out
+        .write_all(OUTPUT_HEADER.as_bytes())
+        .and_then(|()| out.write_all(b"\n"))
+        .map_err(write_err)
+        .and_then(|()| {
+            replay(&mut reader, cfg, |row| {
+                line.clear();
+                row.write_csv(&mut line);
+                out.write_all(line.as_bytes()).map_err(write_err)
+            })
+        });
+    let result = written.and_then(|stats| out.commit().map(|_| stats).map_err(write_err));
     if result.is_err() {
-        let _ = std::fs::remove_file(&partial);
+        let _ = std::fs::remove_file(with_suffix(output, PARTIAL));
     }
     result
 }

@@ -7,33 +7,25 @@
 //! completes; a run that ends early leaves `PATH.incomplete` instead, so a truncated trace
 //! never carries the requested name.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{Event, Recorder, StepRecord};
+pub use crate::atomic::with_suffix;
+use crate::atomic::AtomicFile;
 
 /// Streaming CSV recorder.
 #[derive(Debug)]
 pub struct CsvRecorder {
-    out: Option<BufWriter<File>>,
+    out: Option<AtomicFile>,
     final_path: PathBuf,
-    partial_path: PathBuf,
     line: String,
-}
-
-/// `PATH` with `suffix` appended to its file name.
-pub fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
-    let mut s = path.as_os_str().to_owned();
-    s.push(suffix);
-    PathBuf::from(s)
 }
 
 impl CsvRecorder {
     /// Create `PATH.partial` and write the header for `n_joints` joints.
     pub fn create(path: &Path, n_joints: usize) -> std::io::Result<Self> {
-        let partial_path = with_suffix(path, ".partial");
-        let mut out = BufWriter::with_capacity(1 << 16, File::create(&partial_path)?);
+        let mut out = AtomicFile::create(path)?;
         let mut header = String::from(
             "t,depth_m,stress_pa,force_n,t_ac,p_sigma,r_delta,r_eff,r_v,xi,pain_class,thermal_class,saturated",
         );
@@ -46,7 +38,6 @@ impl CsvRecorder {
         Ok(Self {
             out: Some(out),
             final_path: path.to_path_buf(),
-            partial_path,
             line: String::with_capacity(1024),
         })
     }
@@ -59,8 +50,7 @@ impl CsvRecorder {
     /// Abandon a recorder whose run never started (e.g. another output could not be
     /// created): closes and removes `PATH.partial`, so nothing is left behind.
     pub fn discard(mut self) -> std::io::Result<()> {
-        drop(self.out.take());
-        std::fs::remove_file(&self.partial_path)
+        self.out.take().map_or(Ok(()), AtomicFile::discard)
     }
 }
 
@@ -105,20 +95,14 @@ impl Recorder for CsvRecorder {
     }
 
     fn finish(&mut self, complete: bool) -> std::io::Result<()> {
-        let Some(mut out) = self.out.take() else {
+        let Some(out) = self.out.take() else {
             return Ok(());
         };
-        out.flush()?;
-        out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        let target = if complete {
-            self.final_path.clone()
+        self.final_path = if complete {
+            out.commit()?
         } else {
-            with_suffix(&self.final_path, ".incomplete")
+            out.keep_incomplete()?
         };
-        std::fs::rename(&self.partial_path, &target)?;
-        if !complete {
-            self.final_path = target;
-        }
         Ok(())
     }
 }
