@@ -11,7 +11,7 @@
 //! Run: `cargo run --release --example custom_controller`
 
 use arns::CATALOG;
-use arns_core::{Output, PainClass, SpikeState, ThermalClass};
+use arns_core::Output;
 use harness::controller::{Controller, ControllerInput};
 use harness::prepare::Prepared;
 use harness::Simulation;
@@ -55,18 +55,10 @@ impl ComplianceReflex {
             tau_limit: tau_limit.to_vec(),
             relaxed_since_last_push: None,
             firings: 0,
-            out: Output {
-                spikes: SpikeState::ZERO,
-                r_eff: 0.0,
-                pain: PainClass::I,
-                thermal: ThermalClass::Normal,
-                q_d: DVector::from_column_slice(q_task),
-                k_d: DVector::from_element(n, params.stiffness_nm_per_rad),
-                tau_ff: DVector::zeros(n),
-                tau: DVector::zeros(n),
-                saturated: 0,
-                fault: None,
-            },
+            out: Output::at_rest(
+                DVector::from_column_slice(q_task),
+                DVector::from_element(n, params.stiffness_nm_per_rad),
+            ),
         }
     }
 

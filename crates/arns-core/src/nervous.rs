@@ -130,6 +130,27 @@ pub struct Output {
     pub fault: Option<Fault>,
 }
 
+impl Output {
+    /// An output at rest holding `q_d` with stiffness `k_d`: no spikes, class I, thermal
+    /// normal, zero τ_ff and τ, nothing saturated, no fault. A controller's starting output
+    /// (or one of its own, which then fills τ and what it records).
+    pub fn at_rest(q_d: DVector<f64>, k_d: DVector<f64>) -> Self {
+        let z = DVector::zeros(q_d.len());
+        Output {
+            spikes: SpikeState::ZERO,
+            r_eff: 0.0,
+            pain: PainClass::I,
+            thermal: ThermalClass::Normal,
+            q_d,
+            k_d,
+            tau_ff: z.clone(),
+            tau: z,
+            saturated: 0,
+            fault: None,
+        }
+    }
+}
+
 fn check_stimulus(depth_m: f64, radius_m: f64, t_ac: f64) -> Option<Fault> {
     if !(depth_m.is_finite() && depth_m >= 0.0) {
         return Some(Fault::Stimulus {
@@ -275,23 +296,11 @@ impl Nervous {
             return Err(ConfigError::invalid(format!("q_task[{j}]"), v, "finite"));
         }
         let controller = PainController::new(cfg, q_task, dt_s);
-        let z = DVector::zeros(n_joints);
         Ok(Nervous {
             cfg: cfg.clone(),
             n: n_joints,
             perception,
-            out: Output {
-                spikes: SpikeState::ZERO,
-                r_eff: 0.0,
-                pain: PainClass::I,
-                thermal: ThermalClass::Normal,
-                q_d: DVector::from_column_slice(q_task),
-                k_d: controller.k_d().clone(),
-                tau_ff: z.clone(),
-                tau: z,
-                saturated: 0,
-                fault: None,
-            },
+            out: Output::at_rest(DVector::from_column_slice(q_task), controller.k_d().clone()),
             controller,
         })
     }

@@ -35,7 +35,7 @@
 //! The per-step path allocates nothing.
 
 use arns_core::control::DampingTorque;
-use arns_core::{ArnsConfig, Output, PainClass, RobotState, SpikeState, Stimulus, ThermalClass};
+use arns_core::{ArnsConfig, Output, RobotState, Stimulus};
 use nalgebra::{DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -231,18 +231,7 @@ impl Baseline {
             reactions: 0,
             damping: DampingTorque::new(n),
             tau_d: DVector::zeros(n),
-            out: Output {
-                spikes: SpikeState::ZERO,
-                r_eff: 0.0,
-                pain: PainClass::I,
-                thermal: ThermalClass::Normal,
-                q_d: q_task.clone(),
-                k_d: k_ref.clone(),
-                tau_ff: DVector::zeros(n),
-                tau: DVector::zeros(n),
-                saturated: 0,
-                fault: None,
-            },
+            out: Output::at_rest(q_task.clone(), k_ref.clone()),
             q_task,
             k_ref,
         }

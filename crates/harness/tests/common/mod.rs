@@ -45,17 +45,5 @@ pub fn prepared(name: &str, duration_s: Option<f64>) -> Prepared {
 
 /// An output at rest for `n` joints: zero torques, no spikes, class I.
 pub fn idle_output(n: usize) -> arns_core::Output {
-    use nalgebra::DVector;
-    arns_core::Output {
-        spikes: arns_core::SpikeState::ZERO,
-        r_eff: 0.0,
-        pain: arns_core::PainClass::I,
-        thermal: arns_core::ThermalClass::Normal,
-        q_d: DVector::zeros(n),
-        k_d: DVector::zeros(n),
-        tau_ff: DVector::zeros(n),
-        tau: DVector::zeros(n),
-        saturated: 0,
-        fault: None,
-    }
+    arns_core::Output::at_rest(nalgebra::DVector::zeros(n), nalgebra::DVector::zeros(n))
 }
