@@ -2,7 +2,7 @@
 //! baseline's reflex (reacts within one step above threshold, nothing below), and bad
 //! baseline configuration (exit 2 naming the JSON path).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -4,7 +4,7 @@
 //! binary; and a round trip replays the `finger-press` run's own stimulus and must give its
 //! spike columns bit for bit.
 
-mod common;
+use crate::common;
 
 use common::stderr;
 

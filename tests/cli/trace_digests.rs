@@ -7,10 +7,10 @@
 //!
 //! The runs are deterministic on one build (Rust 1.95, Debian's MuJoCo 2.2.2, x86_64). After
 //! an intended change of behaviour, or a toolchain change that moves the last bits, regenerate
-//! with `ARNS_UPDATE_GOLDENS=1 cargo test --release --test trace_digests` and say in the commit
+//! with `ARNS_UPDATE_GOLDENS=1 cargo test --release --test cli trace_digests::` and say in the commit
 //! and in docs/scenarios.md which change moved which trace.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

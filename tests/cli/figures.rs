@@ -1,7 +1,7 @@
 //! `arns figures`: writes the five PNG figures; a bad `--out` is bad input (exit 2) before
 //! anything runs.
 
-mod common;
+use crate::common;
 
 use common::{arns, scratch};
 

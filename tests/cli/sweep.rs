@@ -1,6 +1,6 @@
 //! `arns sweep`: families of runs (Figs. 7/8), sharding, failures and bad input.
 
-mod common;
+use crate::common;
 
 use common::{run_in as arns, stderr};
 

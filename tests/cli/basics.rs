@@ -1,7 +1,7 @@
 //! End-to-end tests of the `arns` binary: run / list / validate / show, exit codes and the
 //! messages for bad scenario files.
 
-mod common;
+use crate::common;
 
 use common::{run_in as run, stderr, stdout};
 
