@@ -269,7 +269,7 @@ fn run_command(
 
     if let Some(p) = &summary_path {
         let text = serde_json::to_string_pretty(&summary).map_err(runtime)?;
-        harness::atomic::write(p, (text + "\n").as_bytes())
+        arns_io::atomic::write(p, (text + "\n").as_bytes())
             .with_context(|| format!("--summary {}", p.display()))
             .map_err(runtime)?;
     }

@@ -385,10 +385,10 @@ pub fn main(args: Args) -> Result<u8, Failure> {
          — = no contact, in contact at the end, or not settled by the end.\n",
     );
     let json = serde_json::to_string_pretty(&report).map_err(runtime)?;
-    harness::atomic::write(&out.join("compare.json"), (json + "\n").as_bytes())
+    arns_io::atomic::write(&out.join("compare.json"), (json + "\n").as_bytes())
         .with_context(|| format!("{}", out.join("compare.json").display()))
         .map_err(runtime)?;
-    harness::atomic::write(&out.join("compare.md"), md.as_bytes())
+    arns_io::atomic::write(&out.join("compare.md"), md.as_bytes())
         .with_context(|| format!("{}", out.join("compare.md").display()))
         .map_err(runtime)?;
     println!("scenario {name}: aRNS vs. baseline ({})", b.reaction.name());

@@ -1,10 +1,10 @@
 //! `arns replay`: the aRNS perception (tissue → spiking → interpretation, no MuJoCo) on a
-//! recorded stimulus CSV. The file contract is documented in `harness::replay`.
+//! recorded stimulus CSV. The file contract is documented in `arns_io::replay`.
 
 use std::path::PathBuf;
 
 use arns_core::ArnsConfig;
-use harness::replay::{self, ReplayError};
+use arns_io::replay::{self, ReplayError};
 
 use super::{bad_input, runtime, Failure};
 

@@ -14,10 +14,10 @@ use std::process::Output;
 
 use arns_core::spiking::reference::PerNeuronSim;
 use arns_core::ArnsConfig;
+use arns_io::replay::{self, Row, StimulusReader};
 use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
 use harness::record::{Event, Recorder, StepRecord};
-use harness::replay::{self, Row, StimulusReader};
 use harness::run::{self, RunOptions};
 
 // ---------------------------------------------------------------- helpers
@@ -749,7 +749,7 @@ fn bad_rows_exit_2_name_file_line_and_column_and_leave_no_output() {
         assert!(msg.contains(column), "{case}: names {column}: {msg}");
         assert!(!out.exists(), "{case}: no output file");
         assert!(
-            !harness::record::csv::with_suffix(&out, ".partial").exists(),
+            !arns_io::atomic::with_suffix(&out, ".partial").exists(),
             "{case}: no partial file"
         );
         // --dt-check reports the same error.
@@ -794,7 +794,7 @@ fn a_bad_row_late_in_a_long_file_leaves_no_output() {
         "names the value: {}",
         stderr(&o)
     );
-    assert!(!out.exists() && !harness::record::csv::with_suffix(&out, ".partial").exists());
+    assert!(!out.exists() && !arns_io::atomic::with_suffix(&out, ".partial").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -4,15 +4,13 @@
 //! model), `sense` (MuJoCo contacts → aRNS input), `controller` (the controller interface,
 //! aRNS and baseline), `simulation` (one control step at a time), `run` (a scenario to its
 //! end), `record` (sinks: CSV, summary JSON; the Rerun `.rrd` sink is the `arns-rerun`
-//! crate).
+//! crate). Sensor replay and atomic writes, which need no MuJoCo, are the `arns-io` crate.
 
-pub mod atomic;
 pub mod baseline;
 pub mod catalog;
 pub mod controller;
 pub mod prepare;
 pub mod record;
-pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod script;

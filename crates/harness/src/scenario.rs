@@ -270,14 +270,7 @@ pub(crate) fn resolve_name(
     })
 }
 
-/// The message for a JSON syntax error: where, then serde_json's text.
-pub fn json_syntax_message(e: &serde_json::Error) -> String {
-    format!(
-        "invalid JSON at line {}, column {}: {e}",
-        e.line(),
-        e.column()
-    )
-}
+pub use arns_io::json_syntax_message;
 
 /// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are
 /// checked here; model-dependent checks happen in [`crate::prepare::Prepared::new`].

@@ -742,8 +742,8 @@ fn run_variant(
     // Leftovers of an earlier sweep into the same directory must not pass for this one's.
     for p in [
         csv_path.clone(),
-        with_suffix(&csv_path, crate::atomic::PARTIAL),
-        with_suffix(&csv_path, crate::atomic::INCOMPLETE),
+        with_suffix(&csv_path, arns_io::atomic::PARTIAL),
+        with_suffix(&csv_path, arns_io::atomic::INCOMPLETE),
         summary_path.clone(),
     ] {
         if let Err(e) = remove_if_present(&p) {
@@ -796,7 +796,7 @@ fn run_variant(
     entry.peak = Some(summary.peak);
     let written = serde_json::to_string_pretty(&summary)
         .map_err(std::io::Error::other)
-        .and_then(|text| crate::atomic::write(&summary_path, (text + "\n").as_bytes()));
+        .and_then(|text| arns_io::atomic::write(&summary_path, (text + "\n").as_bytes()));
     match written {
         Ok(()) => entry.summary = file_name(&summary_path),
         Err(e) => {
@@ -866,7 +866,7 @@ pub fn run(
         source,
     };
     let text = serde_json::to_string_pretty(&index).map_err(|e| io(std::io::Error::other(e)))?;
-    crate::atomic::write(&path, (text + "\n").as_bytes()).map_err(io)?;
+    arns_io::atomic::write(&path, (text + "\n").as_bytes()).map_err(io)?;
     Ok(index)
 }
 

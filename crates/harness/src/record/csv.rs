@@ -11,8 +11,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{Event, Recorder, StepRecord};
-pub use crate::atomic::with_suffix;
-use crate::atomic::AtomicFile;
+pub use arns_io::atomic::with_suffix;
+use arns_io::atomic::AtomicFile;
 
 /// Streaming CSV recorder.
 #[derive(Debug)]

@@ -55,7 +55,8 @@ use crate::atomic::{with_suffix, AtomicFile, PARTIAL};
 pub const DEFAULT_RADIUS_M: f64 = 0.1;
 
 /// T_AC used when the stimulus has no `t_ac` column, counts: the baseline of the simulated
-/// BioTac-like sensor ([`crate::scenario::ThermalSensorConfig`]), i.e. no thermal stimulus.
+/// BioTac-like sensor (the simulation's `thermal_sensor.baseline_counts`), i.e. no thermal
+/// stimulus.
 pub const DEFAULT_T_AC_COUNTS: f64 = 1700.0;
 
 /// Tolerance on the uniformity of the time step, s.
@@ -235,7 +236,7 @@ pub fn implied_joints(cfg: &ArnsConfig) -> usize {
 /// Parses and validates configuration JSON (`origin` names the file in messages).
 pub fn parse_config(text: &str, origin: &str) -> Result<ArnsConfig, ReplayError> {
     let value: serde_json::Value = serde_json::from_str(text)
-        .map_err(|e| config_error(origin, "", crate::scenario::json_syntax_message(&e)))?;
+        .map_err(|e| config_error(origin, "", crate::json_syntax_message(&e)))?;
     let cfg: ArnsConfig = serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
