@@ -21,19 +21,18 @@
 
 use std::sync::Arc;
 
-use arns_core::spiking::Channel as SpikeChannel;
-use mujoco::{Data, Model, Warning};
+use mujoco::{Data, Model};
 use serde::Serialize;
 
 use crate::catalog::Catalog;
 use crate::controller::{
-    ArnsController, BaselineController, ContactStimulus, Controller, ControllerInput, Output,
+    ArnsController, BaselineController, ContactStimulus, Controller, ControllerInput,
     FINGERTIP_PATCH,
 };
 use crate::prepare::{PrepareError, Prepared};
-use crate::record::{Channel, ContactViz, Event, EventKind, StepRecord};
+use crate::record::{Event, StepRecord};
 use crate::scenario::{Action, ControllerKind, ScenarioError};
-use crate::script::{clone_with_room, Fired, Script};
+use crate::script::Script;
 use crate::sense::{ContactSample, TissueSensor};
 use crate::thermal::ThermalSensor;
 
@@ -126,133 +125,11 @@ pub struct StepOutcome<'a> {
     pub ended: Option<&'a Status>,
 }
 
-/// MuJoCo warnings that end a run as diverged, with what they mean.
-const DIVERGENCE_WARNINGS: [(Warning, &str); 4] = [
-    (
-        Warning::BadQacc,
-        "mjWARN_BADQACC (unstable or NaN acceleration; MuJoCo reset the state)",
-    ),
-    (
-        Warning::BadQvel,
-        "mjWARN_BADQVEL (NaN or huge velocity; MuJoCo reset the state)",
-    ),
-    (
-        Warning::BadQpos,
-        "mjWARN_BADQPOS (NaN or huge position; MuJoCo reset the state)",
-    ),
-    (
-        Warning::BadCtrl,
-        "mjWARN_BADCTRL (joint torque beyond 1e10, MuJoCo zeroed it)",
-    ),
-];
+mod events;
+mod state;
 
-/// Events between steps: what changed since the previous step. Preallocated, so that a step
-/// allocates nothing (a warning's text excepted); a clone keeps that room.
-#[derive(Debug)]
-struct EventTracker {
-    list: Vec<Event>,
-    pain: u8,
-    thermal: u8,
-    in_contact: bool,
-    fault: bool,
-    contact_begins: Arc<str>,
-    contact_lost: Arc<str>,
-}
-
-impl Clone for EventTracker {
-    fn clone(&self) -> Self {
-        EventTracker {
-            list: clone_with_room(&self.list),
-            contact_begins: Arc::clone(&self.contact_begins),
-            contact_lost: Arc::clone(&self.contact_lost),
-            ..*self
-        }
-    }
-}
-
-impl EventTracker {
-    fn new(script_events: usize) -> Self {
-        EventTracker {
-            // Every scripted label, contact, two transitions, a fault, a divergence.
-            list: Vec::with_capacity(script_events + 5),
-            pain: 1,
-            thermal: 1,
-            in_contact: false,
-            fault: false,
-            contact_begins: Arc::from("tissue contact begins"),
-            contact_lost: Arc::from("contact lost"),
-        }
-    }
-
-    fn push(&mut self, step: u64, t_s: f64, kind: EventKind) {
-        self.list.push(Event { step, t_s, kind });
-    }
-
-    /// The events of step `k` after the controller's `out`.
-    fn after_step(&mut self, k: u64, t: f64, fired: &mut Fired, in_contact: bool, out: &Output) {
-        for label in fired.labels.drain(..) {
-            self.push(k, t, EventKind::Note(label));
-        }
-        if in_contact != self.in_contact {
-            let text = if in_contact {
-                &self.contact_begins
-            } else {
-                &self.contact_lost
-            };
-            let note = EventKind::Note(Arc::clone(text));
-            self.push(k, t, note);
-            self.in_contact = in_contact;
-        }
-        let (pain, thermal) = (out.pain.as_number(), out.thermal.as_number());
-        for (channel, now) in [(Channel::Mechanical, pain), (Channel::Thermal, thermal)] {
-            let prev = match channel {
-                Channel::Mechanical => &mut self.pain,
-                Channel::Thermal => &mut self.thermal,
-            };
-            if now != *prev {
-                let from = std::mem::replace(prev, now);
-                self.push(
-                    k,
-                    t,
-                    EventKind::Transition {
-                        channel,
-                        from,
-                        to: now,
-                    },
-                );
-            }
-        }
-        // An input fault puts the aRNS in its safe state (latched class IV, passive torque);
-        // log the first step of each faulty stretch.
-        if let (Some(fault), false) = (&out.fault, self.fault) {
-            let text = format!("aRNS input fault, safe state: {fault}");
-            self.push(k, t, EventKind::Warning(text));
-        }
-        self.fault = out.fault.is_some();
-    }
-}
-
-/// Everything that changes from step to step, apart from MuJoCo's data and the controller.
-#[derive(Debug, Clone)]
-struct LoopState {
-    k: u64,
-    script: Script,
-    fired: Fired,
-    thermal: ThermalSensor,
-    q: Vec<f64>,
-    qdot: Vec<f64>,
-    sample: ContactSample,
-    /// Preallocated stimuli (one per patch); the first `n_contacts` are this step's.
-    contacts: Vec<ContactStimulus>,
-    n_contacts: usize,
-    /// Normal force (N) and stress (Pa) measured at the end of the previous step.
-    measured: (f64, f64),
-    force_in_world: [f64; 3],
-    t_ac: f64,
-    events: EventTracker,
-    divergence_counts: [i32; 4],
-    ended: Option<Status>,
-}
+use events::EventTracker;
+use state::{check_output, LoopState, DIVERGENCE_WARNINGS};
 
 /// The whole state of a simulation at a step boundary, for branching experiments:
 /// [`Simulation::restore`] it and the following steps repeat bit for bit.
@@ -569,112 +446,5 @@ impl Simulation {
             .map(|(w, c)| (format!("{w:?}"), c))
             .filter(|(_, c)| *c > 0)
             .collect()
-    }
-}
-
-/// Every vector of a controller's output has one entry per joint.
-fn check_output(out: &Output, n: usize) -> Result<(), SimError> {
-    let lens = [
-        ("tau", out.tau.len()),
-        ("q_d", out.q_d.len()),
-        ("k_d", out.k_d.len()),
-        ("tau_ff", out.tau_ff.len()),
-    ];
-    match lens.into_iter().find(|&(_, len)| len != n) {
-        Some((field, got)) => Err(SimError::ControllerOutput {
-            field,
-            got,
-            expected: n,
-        }),
-        None => Ok(()),
-    }
-}
-
-impl LoopState {
-    fn read_robot(&mut self, data: &Data, prep: &Prepared) {
-        let (qpos, qvel) = (data.qpos(), data.qvel());
-        for i in 0..self.q.len() {
-            self.q[i] = qpos[prep.qpos_adr[i]];
-            self.qdot[i] = qvel[prep.dof_adr[i]];
-        }
-    }
-
-    /// This step's stimuli from the sensor's sample (one patch: at most one stimulus).
-    fn fill_contacts(&mut self, sensor: &TissueSensor, dt: f64) {
-        let s = &self.sample;
-        let c = &mut self.contacts[0];
-        let prev_depth = if self.n_contacts > 0 { c.depth_m } else { 0.0 };
-        if !s.in_contact {
-            self.n_contacts = 0;
-            return;
-        }
-        c.depth_m = s.depth_m;
-        c.depth_rate_m_per_s = (s.depth_m - prev_depth) / dt;
-        (c.force_n, c.stress_pa) = self.measured;
-        c.object_radius_m = s.object_radius_m;
-        c.point_in_world = s.point_in_world;
-        c.normal = s.u_c;
-        c.jacobian.copy_from(&sensor.jacobian);
-        c.object_body = s.object_body;
-        self.n_contacts = 1;
-    }
-
-    /// Divergence: a MuJoCo warning that means the simulated state or the commanded law is
-    /// no longer the one integrated (BADQACC/BADQVEL/BADQPOS: MuJoCo reset the state after an
-    /// unstable or non-finite value; BADCTRL: a torque beyond 1e10, so MuJoCo zeroed every
-    /// ctrl), or any non-finite state/torque.
-    fn check_divergence(&mut self, data: &Data, k: u64, t: f64, tau_finite: bool) {
-        let raised = DIVERGENCE_WARNINGS
-            .iter()
-            .zip(&mut self.divergence_counts)
-            .find_map(|((w, what), count)| {
-                let now = data.warning_count(*w);
-                let was = std::mem::replace(count, now);
-                (now > was).then_some(*what)
-            });
-        let state_finite = data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite());
-        if raised.is_none() && state_finite && tau_finite {
-            return;
-        }
-        let reason = match raised {
-            Some(what) => format!("MuJoCo reported {what}"),
-            None if !tau_finite => "non-finite joint torque".to_owned(),
-            None => "non-finite joint position or velocity".to_owned(),
-        };
-        let text = format!("diverged: {reason}");
-        self.events.push(k, t, EventKind::Warning(text));
-        self.ended = Some(Status::Diverged { t, reason });
-    }
-
-    fn record<'a>(&'a self, k: u64, t: f64, out: &'a Output, data: &'a Data) -> StepRecord<'a> {
-        let s = &out.spikes;
-        let (force_n, stress_pa) = self.measured;
-        StepRecord {
-            step: k,
-            t_s: t,
-            depth_m: self.sample.depth_m,
-            force_n,
-            stress_pa,
-            t_ac: self.t_ac,
-            p_sigma: s[SpikeChannel::P],
-            r_delta: s[SpikeChannel::R],
-            r_eff: out.r_eff,
-            r_v: s[SpikeChannel::Rv],
-            xi: s[SpikeChannel::Xi],
-            pain_class: out.pain.as_number(),
-            thermal_class: out.thermal.as_number(),
-            q: &self.q,
-            q_d: out.q_d.as_slice(),
-            k_d: out.k_d.as_slice(),
-            tau_ff: out.tau_ff.as_slice(),
-            tau: out.tau.as_slice(),
-            saturated: out.saturated,
-            contact: self.sample.in_contact.then_some(ContactViz {
-                point_in_world: self.sample.point_in_world,
-                force_in_world: self.force_in_world,
-            }),
-            xpos: data.xpos(),
-            xquat: data.xquat(),
-        }
     }
 }

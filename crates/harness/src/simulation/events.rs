@@ -1,0 +1,100 @@
+//! What changed between steps: the events of one step, preallocated.
+
+use std::sync::Arc;
+
+use crate::controller::Output;
+use crate::record::{Channel, Event, EventKind};
+use crate::script::{clone_with_room, Fired};
+
+/// Events between steps: what changed since the previous step. Preallocated, so that a step
+/// allocates nothing (a warning's text excepted); a clone keeps that room.
+#[derive(Debug)]
+pub(super) struct EventTracker {
+    pub(super) list: Vec<Event>,
+    pain: u8,
+    thermal: u8,
+    in_contact: bool,
+    fault: bool,
+    contact_begins: Arc<str>,
+    contact_lost: Arc<str>,
+}
+
+impl Clone for EventTracker {
+    fn clone(&self) -> Self {
+        EventTracker {
+            list: clone_with_room(&self.list),
+            contact_begins: Arc::clone(&self.contact_begins),
+            contact_lost: Arc::clone(&self.contact_lost),
+            ..*self
+        }
+    }
+}
+
+impl EventTracker {
+    pub(super) fn new(script_events: usize) -> Self {
+        EventTracker {
+            // Every scripted label, contact, two transitions, a fault, a divergence.
+            list: Vec::with_capacity(script_events + 5),
+            pain: 1,
+            thermal: 1,
+            in_contact: false,
+            fault: false,
+            contact_begins: Arc::from("tissue contact begins"),
+            contact_lost: Arc::from("contact lost"),
+        }
+    }
+
+    pub(super) fn push(&mut self, step: u64, t_s: f64, kind: EventKind) {
+        self.list.push(Event { step, t_s, kind });
+    }
+
+    /// The events of step `k` after the controller's `out`.
+    pub(super) fn after_step(
+        &mut self,
+        k: u64,
+        t: f64,
+        fired: &mut Fired,
+        in_contact: bool,
+        out: &Output,
+    ) {
+        for label in fired.labels.drain(..) {
+            self.push(k, t, EventKind::Note(label));
+        }
+        if in_contact != self.in_contact {
+            let text = if in_contact {
+                &self.contact_begins
+            } else {
+                &self.contact_lost
+            };
+            let note = EventKind::Note(Arc::clone(text));
+            self.push(k, t, note);
+            self.in_contact = in_contact;
+        }
+        let (pain, thermal) = (out.pain.as_number(), out.thermal.as_number());
+        for (channel, now) in [(Channel::Mechanical, pain), (Channel::Thermal, thermal)] {
+            let prev = match channel {
+                Channel::Mechanical => &mut self.pain,
+                Channel::Thermal => &mut self.thermal,
+            };
+            if now != *prev {
+                let from = std::mem::replace(prev, now);
+                self.push(
+                    k,
+                    t,
+                    EventKind::Transition {
+                        channel,
+                        from,
+                        to: now,
+                    },
+                );
+            }
+        }
+        // An input fault puts the aRNS in its safe state (latched class IV, passive torque);
+        // log the first step of each faulty stretch.
+        if let (Some(fault), false) = (&out.fault, self.fault) {
+            let text = format!("aRNS input fault, safe state: {fault}");
+            self.push(k, t, EventKind::Warning(text));
+        }
+        self.fault = out.fault.is_some();
+    }
+}
