@@ -47,11 +47,16 @@ use ::rerun::{
 use harness::record::{pain_class_label, Channel, Event, EventKind, Recorder, StepRecord};
 
 mod from_model;
+mod groups;
 mod layout;
 pub mod readback;
 mod scene;
+mod statics;
 
 pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
+
+use groups::{make_groups, ContactBuffer, Group, LaneBuffer, PoseBuffer};
+use statics::{log_lane_configs, run_property, write_properties};
 
 /// Application id of every aRNS-sim recording (the blueprint is stored under it too).
 pub const APPLICATION_ID: &str = "arns-sim";
@@ -156,126 +161,6 @@ pub fn recording_id_for(meta: &RecordingMeta) -> String {
         })
         .collect();
     format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
-}
-
-/// A palette of distinguishable colours (Tableau 10).
-const PALETTE: [u32; 10] = [
-    0x4E79A7FF, 0xF28E2BFF, 0xE15759FF, 0x76B7B2FF, 0x59A14FFF, 0xEDC948FF, 0xB07AA1FF, 0xFF9DA7FF,
-    0x9C755FFF, 0xBAB0ACFF,
-];
-
-fn palette(i: usize) -> Color {
-    Color::from_u32(PALETTE[i % PALETTE.len()])
-}
-
-/// Which field of a [`StepRecord`] a scalar series takes.
-#[derive(Debug, Clone, Copy)]
-enum Field {
-    PSigma,
-    RDelta,
-    REff,
-    RV,
-    Xi,
-    Depth,
-    Force,
-    Stress,
-    TAc,
-    Q(usize),
-    QD(usize),
-    KD(usize),
-    TauFf(usize),
-    Tau(usize),
-    Saturated,
-    PainClass,
-    ThermalClass,
-}
-
-impl Field {
-    fn get(self, r: &StepRecord<'_>) -> f64 {
-        let at = |s: &[f64], j: usize| s.get(j).copied().unwrap_or(f64::NAN);
-        match self {
-            Field::PSigma => r.p_sigma,
-            Field::RDelta => r.r_delta,
-            Field::REff => r.r_eff,
-            Field::RV => r.r_v,
-            Field::Xi => r.xi,
-            Field::Depth => r.depth_m,
-            Field::Force => r.force_n,
-            Field::Stress => r.stress_pa,
-            Field::TAc => r.t_ac,
-            Field::Q(j) => at(r.q, j),
-            Field::QD(j) => at(r.q_d, j),
-            Field::KD(j) => at(r.k_d, j),
-            Field::TauFf(j) => at(r.tau_ff, j),
-            Field::Tau(j) => at(r.tau, j),
-            Field::Saturated => f64::from(r.saturated),
-            Field::PainClass => f64::from(r.pain_class),
-            Field::ThermalClass => f64::from(r.thermal_class),
-        }
-    }
-}
-
-/// One scalar entity: where it goes, its instances (legend name, colour, field) and its
-/// buffered values (row-major: `fields.len()` values per buffered step).
-#[derive(Debug)]
-struct Group {
-    path: EntityPath,
-    names: Vec<String>,
-    colors: Vec<Color>,
-    fields: Vec<Field>,
-    step_after: bool,
-    values: Vec<f64>,
-}
-
-/// Buffered pose samples (all bodies share one time column).
-#[derive(Debug)]
-struct PoseBuffer {
-    steps: Vec<i64>,
-    times: Vec<f64>,
-    /// Per body in scene order.
-    translations: Vec<Vec<[f32; 3]>>,
-    quaternions: Vec<Vec<::rerun::Quaternion>>,
-}
-
-/// Buffered contact samples: each row holds 1 instance (in contact) or 0 (contact ended).
-#[derive(Debug)]
-struct ContactBuffer {
-    steps: Vec<i64>,
-    times: Vec<f64>,
-    lengths: Vec<usize>,
-    points: Vec<[f32; 3]>,
-    vectors: Vec<[f32; 3]>,
-}
-
-/// Buffered state-lane changes of one pain channel.
-#[derive(Debug)]
-struct LaneBuffer {
-    path: EntityPath,
-    last: Option<u8>,
-    steps: Vec<i64>,
-    times: Vec<f64>,
-    states: Vec<&'static str>,
-}
-
-impl LaneBuffer {
-    fn new(path: &str) -> Self {
-        Self {
-            path: EntityPath::from(path),
-            last: None,
-            steps: Vec::with_capacity(64),
-            times: Vec::with_capacity(64),
-            states: Vec::with_capacity(64),
-        }
-    }
-
-    fn push(&mut self, step: i64, t_s: f64, class: u8) {
-        if self.last != Some(class) {
-            self.last = Some(class);
-            self.steps.push(step);
-            self.times.push(t_s);
-            self.states.push(pain_class_label(class));
-        }
-    }
 }
 
 /// Writes a run to a `.rrd` file. See the module docs for what the file holds.
@@ -668,141 +553,6 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
         EventKind::Note(s) => (s.to_string(), TextLogLevel::INFO),
         EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),
     }
-}
-
-fn make_groups(joints: &[String]) -> Vec<Group> {
-    let lighter = |c: Color| {
-        let [r, g, b, a] = c.to_array();
-        let up = |x: u8| ((u16::from(x) + 255) / 2) as u8;
-        Color::from_unmultiplied_rgba(up(r), up(g), up(b), a)
-    };
-    let single = |path: &str, field, color, step_after| Group {
-        path: EntityPath::from(path),
-        names: vec![path.rsplit('/').next().unwrap_or(path).to_owned()],
-        colors: vec![color],
-        fields: vec![field],
-        step_after,
-        values: Vec::new(),
-    };
-    // One colour per joint across the plots; the commanded/desired member of a pair (q_d, τ)
-    // is a lighter shade of its joint's colour.
-    let per_joint = |path: &str, label: &str, field: fn(usize) -> Field, light: bool| Group {
-        path: EntityPath::from(path),
-        names: joints.iter().map(|j| format!("{label} {j}")).collect(),
-        colors: (0..joints.len())
-            .map(|j| {
-                if light {
-                    lighter(palette(j))
-                } else {
-                    palette(j)
-                }
-            })
-            .collect(),
-        fields: (0..joints.len()).map(field).collect(),
-        step_after: false,
-        values: Vec::new(),
-    };
-    let mut v = vec![
-        Group {
-            path: EntityPath::from(ENTITY_SPIKES),
-            names: GROUP_SPIKES.iter().map(|s| (*s).to_owned()).collect(),
-            colors: (0..GROUP_SPIKES.len()).map(palette).collect(),
-            fields: vec![
-                Field::PSigma,
-                Field::RDelta,
-                Field::REff,
-                Field::RV,
-                Field::Xi,
-            ],
-            step_after: false,
-            values: Vec::new(),
-        },
-        single("signals/contact/depth_m", Field::Depth, palette(5), false),
-        single("signals/contact/force_n", Field::Force, palette(6), false),
-        single(
-            "signals/contact/stress_pa",
-            Field::Stress,
-            palette(7),
-            false,
-        ),
-        single("signals/thermal/t_ac", Field::TAc, palette(8), false),
-        per_joint(ENTITY_JOINT_Q, "q", Field::Q, false),
-        per_joint(ENTITY_JOINT_Q_D, "q_d", Field::QD, true),
-        per_joint(ENTITY_STIFFNESS_K_D, "k_d", Field::KD, false),
-        per_joint(ENTITY_TORQUE_TAU_FF, "tau_ff", Field::TauFf, false),
-        per_joint(ENTITY_TORQUE_TAU, "tau", Field::Tau, true),
-        single(
-            "signals/safety/saturated",
-            Field::Saturated,
-            palette(9),
-            true,
-        ),
-        single(
-            ENTITY_PAIN_CLASS,
-            Field::PainClass,
-            Color::from_rgb(214, 39, 40),
-            true,
-        ),
-        single(
-            ENTITY_THERMAL_CLASS,
-            Field::ThermalClass,
-            Color::from_rgb(255, 127, 14),
-            true,
-        ),
-    ];
-    // No joints: no per-joint entities (an entity without instances draws nothing).
-    v.retain(|g| !g.fields.is_empty());
-    v
-}
-
-fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
-    // Green → yellow → orange → red.
-    stream.log_static(
-        ENTITY_PAIN_LANE,
-        &StateConfiguration::new()
-            .with_values(["I", "II", "III", "IV"])
-            .with_labels(["I", "II", "III", "IV"])
-            .with_colors([0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF]),
-    )?;
-    stream.log_static(
-        ENTITY_THERMAL_LANE,
-        &StateConfiguration::new()
-            .with_values(["I", "II"])
-            .with_labels(["I", "II"])
-            .with_colors([0x59A14FFFu32, 0xE15759FF]),
-    )?;
-    Ok(())
-}
-
-fn write_properties(
-    stream: &RecordingStream,
-    meta: &RecordingMeta,
-    pose_rate_hz: f64,
-) -> Result<(), RecordError> {
-    use ::rerun::components::{Scalar, Text};
-    stream.send_recording_name(meta.scenario_name.clone())?;
-    stream.send_property(
-        PROPERTY_META,
-        &AnyValues::default()
-            .with_component::<Text>("scenario_name", [meta.scenario_name.as_str()])
-            .with_component::<Text>("scenario_json", [meta.scenario_json.as_str()])
-            .with_component::<Text>("program_version", [meta.program_version.as_str()])
-            .with_component::<Text>("mujoco_version", [meta.mujoco_version.as_str()])
-            .with_component::<Scalar>("timestep_s", [meta.timestep_s])
-            .with_component::<Scalar>("pose_rate_hz", [pose_rate_hz])
-            .with_component::<Scalar>("force_arrow_m_per_n", [FORCE_ARROW_M_PER_N])
-            .with_component::<Text>("joint_names", meta.joint_names.iter().map(String::as_str)),
-    )?;
-    stream.send_property(PROPERTY_RUN, &run_property(false))?;
-    Ok(())
-}
-
-fn run_property(complete: bool) -> AnyValues {
-    use ::rerun::external::arrow::array::BooleanArray;
-    AnyValues::default().with_component_from_data(
-        "complete",
-        std::sync::Arc::new(BooleanArray::from(vec![complete])),
-    )
 }
 
 impl Recorder for RerunRecorder {

@@ -1,0 +1,54 @@
+//! What a recording holds once, not per step: the pain-lane state configurations and the
+//! recording properties (scenario, versions, completeness).
+
+use super::*;
+
+pub(crate) fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
+    // Green → yellow → orange → red.
+    stream.log_static(
+        ENTITY_PAIN_LANE,
+        &StateConfiguration::new()
+            .with_values(["I", "II", "III", "IV"])
+            .with_labels(["I", "II", "III", "IV"])
+            .with_colors([0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF]),
+    )?;
+    stream.log_static(
+        ENTITY_THERMAL_LANE,
+        &StateConfiguration::new()
+            .with_values(["I", "II"])
+            .with_labels(["I", "II"])
+            .with_colors([0x59A14FFFu32, 0xE15759FF]),
+    )?;
+    Ok(())
+}
+
+pub(crate) fn write_properties(
+    stream: &RecordingStream,
+    meta: &RecordingMeta,
+    pose_rate_hz: f64,
+) -> Result<(), RecordError> {
+    use ::rerun::components::{Scalar, Text};
+    stream.send_recording_name(meta.scenario_name.clone())?;
+    stream.send_property(
+        PROPERTY_META,
+        &AnyValues::default()
+            .with_component::<Text>("scenario_name", [meta.scenario_name.as_str()])
+            .with_component::<Text>("scenario_json", [meta.scenario_json.as_str()])
+            .with_component::<Text>("program_version", [meta.program_version.as_str()])
+            .with_component::<Text>("mujoco_version", [meta.mujoco_version.as_str()])
+            .with_component::<Scalar>("timestep_s", [meta.timestep_s])
+            .with_component::<Scalar>("pose_rate_hz", [pose_rate_hz])
+            .with_component::<Scalar>("force_arrow_m_per_n", [FORCE_ARROW_M_PER_N])
+            .with_component::<Text>("joint_names", meta.joint_names.iter().map(String::as_str)),
+    )?;
+    stream.send_property(PROPERTY_RUN, &run_property(false))?;
+    Ok(())
+}
+
+pub(crate) fn run_property(complete: bool) -> AnyValues {
+    use ::rerun::external::arrow::array::BooleanArray;
+    AnyValues::default().with_component_from_data(
+        "complete",
+        std::sync::Arc::new(BooleanArray::from(vec![complete])),
+    )
+}
