@@ -49,6 +49,10 @@ use nalgebra::DMatrix;
 
 use super::NotSpd;
 
+mod cols;
+
+use cols::{dot, identity, mul, transpose};
+
 /// Refresh the basis when the first Newton correction exceeds this fraction of d_min.
 pub const REFRESH: f64 = 1e-3;
 /// Newton stops when the largest correction (or the predicted next one) is at most
@@ -260,7 +264,7 @@ pub fn validate(m: &DMatrix<f64>) -> Result<(), NotSpd> {
     Ok(())
 }
 
-type Cols<const C: usize> = [[f64; C]; C];
+pub(super) type Cols<const C: usize> = [[f64; C]; C];
 
 /// The algorithm of the module docs for capacity C ≥ n; matrices are column arrays
 /// (`x[j][i]` = element (i, j)), all symmetric except V.
@@ -278,45 +282,6 @@ struct Kernel<const C: usize> {
     h: Cols<C>,
     tmp: Cols<C>,
     have_basis: bool,
-}
-
-fn identity<const C: usize>() -> Cols<C> {
-    let mut x = [[0.0; C]; C];
-    for (i, col) in x.iter_mut().enumerate() {
-        col[i] = 1.0;
-    }
-    x
-}
-
-/// out = x y for column arrays (out[j] = Σ_k x[k] y[j][k]).
-#[inline(always)]
-fn mul<const C: usize>(x: &Cols<C>, y: &Cols<C>, out: &mut Cols<C>) {
-    for (oj, yj) in out.iter_mut().zip(y) {
-        *oj = [0.0; C];
-        for (xk, ykj) in x.iter().zip(yj) {
-            for (o, xik) in oj.iter_mut().zip(xk) {
-                *o += xik * ykj;
-            }
-        }
-    }
-}
-
-fn transpose<const C: usize>(x: &Cols<C>, out: &mut Cols<C>) {
-    for (j, col) in out.iter_mut().enumerate() {
-        for (i, o) in col.iter_mut().enumerate() {
-            *o = x[i][j];
-        }
-    }
-}
-
-/// Σ_k x_k y_k, ascending k.
-#[inline(always)]
-fn dot<const C: usize>(x: &[f64; C], y: &[f64; C]) -> f64 {
-    let mut acc = 0.0;
-    for (a, b) in x.iter().zip(y) {
-        acc += a * b;
-    }
-    acc
 }
 
 impl<const C: usize> Kernel<C> {
