@@ -768,11 +768,7 @@ fn write_or_check_doc(rows: &[String]) -> Option<String> {
     } else {
         let committed = std::fs::read_to_string(&path).unwrap_or_default();
         if committed != doc {
-            let line = committed
-                .lines()
-                .zip(doc.lines())
-                .position(|(a, b)| a != b)
-                .map_or_else(|| "its length".to_owned(), |i| format!("line {}", i + 1));
+            let line = common::first_difference(&committed, &doc);
             return Some(format!(
                 "docs/reliability.md differs from what the cases print (first at {line}): \
                  regenerate with `ARNS_UPDATE_DOCS=1 cargo test --release --test cli reliability::`"

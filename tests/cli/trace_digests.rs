@@ -88,11 +88,7 @@ fn every_embedded_scenario_writes_its_committed_trace_and_summary() {
             let want = std::fs::read_to_string(&golden_summary)
                 .unwrap_or_else(|e| panic!("{}: {e}", golden_summary.display()));
             if want != summary_text {
-                let line = want
-                    .lines()
-                    .zip(summary_text.lines())
-                    .position(|(a, b)| a != b)
-                    .map_or_else(|| "length".to_owned(), |i| format!("line {}", i + 1));
+                let line = common::first_difference(&want, &summary_text);
                 failures.push(format!(
                     "{name}: summary differs from {} at {line}",
                     golden_summary.display()

@@ -92,3 +92,12 @@ pub fn read_csv_f64(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// Where two texts first differ: `line N` (1-based), or `length` when one is a prefix of the
+/// other.
+pub fn first_difference(a: &str, b: &str) -> String {
+    a.lines()
+        .zip(b.lines())
+        .position(|(x, y)| x != y)
+        .map_or_else(|| "length".to_owned(), |i| format!("line {}", i + 1))
+}
