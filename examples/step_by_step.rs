@@ -6,7 +6,7 @@
 
 use arns::CATALOG;
 use harness::prepare::Prepared;
-use harness::record::{pain_class_label, Channel, EventKind};
+use harness::record::{ClassChange, EventKind, PainClass};
 use harness::scenario::Action;
 use harness::Simulation;
 
@@ -18,22 +18,16 @@ fn main() -> anyhow::Result<()> {
     let mut sim = Simulation::new(&prep)?;
     let dt = prep.scenario.timestep_s;
     // Steps until `t_end` (s), printing notes and pain transitions; returns the pain class.
-    let step_until = |sim: &mut Simulation, t_end: f64| -> anyhow::Result<u8> {
-        let mut class = 1;
+    let step_until = |sim: &mut Simulation, t_end: f64| -> anyhow::Result<PainClass> {
+        let mut class = PainClass::I;
         while sim.time_s() < t_end - 0.5 * dt {
             let out = sim.step()?;
             class = out.record.pain_class;
             for ev in out.events {
                 match &ev.kind {
-                    EventKind::Transition {
-                        channel: Channel::Mechanical,
-                        from,
-                        to,
-                    } => println!(
-                        "t = {:6.3} s  pain {} → {}  (depth {:.3} mm, force {:.2} N)",
+                    EventKind::Transition(change @ ClassChange::Mechanical { .. }) => println!(
+                        "t = {:6.3} s  pain {change}  (depth {:.3} mm, force {:.2} N)",
                         ev.t_s,
-                        pain_class_label(*from),
-                        pain_class_label(*to),
                         out.record.depth_m * 1e3,
                         out.record.force_n
                     ),
@@ -65,7 +59,7 @@ fn main() -> anyhow::Result<()> {
         "t = {:6.3} s  {} steps done, pain class {}",
         sim.time_s(),
         sim.steps_done(),
-        pain_class_label(class)
+        class
     );
     Ok(())
 }

@@ -12,7 +12,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
 use harness::record::summary::Summary;
-use harness::record::{pain_class_label, Recorder};
+use harness::record::Recorder;
 use harness::run::{self, RunOptions};
 use harness::simulation::Status;
 
@@ -310,17 +310,11 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
         println!("  no pain-class transitions (stayed in class I, thermal normal)");
     }
     for t in &s.transitions {
-        let (name, from, to) = match t.channel {
-            harness::record::Channel::Mechanical => {
-                ("pain", pain_class_label(t.from), pain_class_label(t.to))
-            }
-            harness::record::Channel::Thermal => (
-                "thermal",
-                if t.from == 1 { "normal" } else { "hot" },
-                if t.to == 1 { "normal" } else { "hot" },
-            ),
+        let name = match t.channel() {
+            harness::record::Channel::Mechanical => "pain",
+            harness::record::Channel::Thermal => "thermal",
         };
-        println!("  t = {:>8.3} s  {name:<7} {from} → {to}", t.t);
+        println!("  t = {:>8.3} s  {name:<7} {}", t.t, t.change);
     }
     println!(
         "  peak depth {:.3} mm, peak normal force {:.2} N, peak stress {:.3} kPa",
@@ -330,12 +324,7 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
     );
     println!(
         "  final class: pain {}, thermal {}",
-        pain_class_label(s.final_pain_class),
-        if s.final_thermal_class == 1 {
-            "normal"
-        } else {
-            "hot"
-        }
+        s.final_pain_class, s.final_thermal_class
     );
     if s.saturated_steps > 0 {
         println!("  torque saturated in {} steps", s.saturated_steps);

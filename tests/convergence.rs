@@ -81,7 +81,7 @@ fn check(name: &str) -> Vec<String> {
     let seq = |s: &Summary| -> Vec<_> {
         s.transitions
             .iter()
-            .map(|t| (t.channel, t.from, t.to))
+            .map(|t| t.change)
             .collect()
     };
     if seq(&sa) != seq(&sb) {

@@ -62,7 +62,7 @@ fn every_embedded_scenario_matches_its_golden_transitions() {
             serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
         let seq = |v: &[Transition]| {
             v.iter()
-                .map(|t| (t.channel, t.from, t.to))
+                .map(|t| t.change)
                 .collect::<Vec<_>>()
         };
         if seq(&golden.transitions) != seq(&summary.transitions) {
@@ -75,8 +75,12 @@ fn every_embedded_scenario_matches_its_golden_transitions() {
         for (g, s) in golden.transitions.iter().zip(&summary.transitions) {
             if (g.t - s.t).abs() > golden.tolerance_s {
                 failures.push(format!(
-                    "{name}: {:?} {}→{} at t = {} s, golden {} s (±{} s)",
-                    g.channel, g.from, g.to, s.t, g.t, golden.tolerance_s
+                    "{name}: {} {} at t = {} s, golden {} s (±{} s)",
+                    g.channel(),
+                    g.change,
+                    s.t,
+                    g.t,
+                    golden.tolerance_s
                 ));
             }
         }

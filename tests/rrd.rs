@@ -75,12 +75,7 @@ fn hot_cup_rrd_matches_its_csv_and_summary() {
         .transitions
         .iter()
         .map(|t| {
-            rerun::event_text_and_level(&EventKind::Transition {
-                channel: t.channel,
-                from: t.from,
-                to: t.to,
-            })
-            .0
+            rerun::event_text_and_level(&EventKind::Transition(t.change)).0
         })
         .collect();
     let logged: Vec<&String> = texts.iter().filter(|t| t.contains(" pain ")).collect();

@@ -5,20 +5,21 @@ mod common;
 
 use harness::record::csv::CsvRecorder;
 use harness::record::summary::{Summary, Transition};
-use harness::record::Channel;
+use harness::record::{Channel, ClassChange, PainClass, ThermalClass};
 
 /// Classes of one channel reached between returns to class I, e.g. I→II→I→II→III→I gives
 /// [2, 3]: a rise through II to III within one contact is one episode peaking at III.
 fn episode_peaks(transitions: &[Transition], channel: Channel) -> Vec<u8> {
     let mut peaks = Vec::new();
     let mut current: Option<u8> = None;
-    for t in transitions.iter().filter(|t| t.channel == channel) {
-        if t.to == 1 {
+    for t in transitions.iter().filter(|t| t.channel() == channel) {
+        let (_, to) = t.change.numbers();
+        if to == 1 {
             if let Some(p) = current.take() {
                 peaks.push(p);
             }
         } else {
-            current = Some(current.map_or(t.to, |p| p.max(t.to)));
+            current = Some(current.map_or(to, |p| p.max(to)));
         }
     }
     if let Some(p) = current {
@@ -60,14 +61,14 @@ fn finger_press_visits_light_moderate_severe_and_latches_severe() {
     let back_to_one = s
         .transitions
         .iter()
-        .filter(|t| t.channel == Channel::Mechanical && t.to == 1)
+        .filter(|t| matches!(t.change, ClassChange::Mechanical { to: PainClass::I, .. }))
         .count();
     assert_eq!(back_to_one, 2);
-    assert_eq!(s.final_pain_class, 4);
+    assert_eq!(s.final_pain_class, PainClass::IV);
     assert!(
         s.transitions
             .iter()
-            .all(|t| t.channel == Channel::Mechanical),
+            .all(|t| t.channel() == Channel::Mechanical),
         "no thermal event expected"
     );
 }
@@ -99,7 +100,12 @@ fn finger_press_retracts_in_ii_and_iii_and_is_passive_in_iv() {
         "class III retracts farther than class II: {ret3} vs {ret2}"
     );
     // Back in class I between presses the task pose is restored exactly.
-    let t_iv = s.transitions.iter().find(|t| t.to == 4).expect("IV").t;
+    let t_iv = s
+        .transitions
+        .iter()
+        .find(|t| matches!(t.change, ClassChange::Mechanical { to: PainClass::IV, .. }))
+        .expect("IV")
+        .t;
     for r in rows.iter().filter(|r| r[pain] == 1.0 && r[t] < t_iv) {
         assert!(
             (r[qd2] - task_q2).abs() < 1e-9,
@@ -122,22 +128,27 @@ fn hot_cup_fires_thermal_class_once_and_retracts_five_degrees_per_joint() {
     let thermal: Vec<_> = s
         .transitions
         .iter()
-        .filter(|t| t.channel == Channel::Thermal)
+        .filter(|t| t.channel() == Channel::Thermal)
         .collect();
     assert_eq!(thermal.len(), 2, "{:?}", s.transitions);
+    use ThermalClass::{Hot, Normal};
     assert_eq!(
+        (thermal[0].change, thermal[1].change),
         (
-            thermal[0].from,
-            thermal[0].to,
-            thermal[1].from,
-            thermal[1].to
-        ),
-        (1, 2, 2, 1)
+            ClassChange::Thermal {
+                from: Normal,
+                to: Hot
+            },
+            ClassChange::Thermal {
+                from: Hot,
+                to: Normal
+            }
+        )
     );
     // 4 s hold after T_AC falls back below H before recovery.
     assert!(thermal[1].t - thermal[0].t >= 4.0, "{:?}", thermal);
     assert!(
-        s.transitions.iter().all(|t| t.channel == Channel::Thermal),
+        s.transitions.iter().all(|t| t.channel() == Channel::Thermal),
         "a light touch causes no mechanical pain"
     );
     for j in 0..7 {
@@ -355,7 +366,8 @@ fn repeated_impact_raises_pain_and_stiffness_then_recovers() {
     assert!(onsets >= 2, "{onsets} strikes reached the tissue");
     let last = rows.last().expect("rows");
     assert_eq!(
-        s.final_pain_class, 1,
+        s.final_pain_class,
+        PainClass::I,
         "recovers after the last strike (t = {})",
         last[t]
     );
@@ -377,7 +389,7 @@ fn gains_grow_and_recoveries_slow_with_the_pain_class() {
             ("k_k", ii.k_k, iii.k_k),
             ("k_tau", ii.k_tau, iii.k_tau),
         ] {
-            for ch in arns_core::Channel::ALL {
+            for &ch in arns_core::Channel::ALL {
                 assert!(
                     b[ch] >= a[ch],
                     "{name}: {what}.{ch:?} III {} < II {}",

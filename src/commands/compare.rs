@@ -17,7 +17,7 @@ use harness::baseline::{BaselineConfig, Reaction};
 use harness::catalog::Loaded;
 use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
-use harness::record::{pain_class_label, Recorder};
+use harness::record::{PainClass, Recorder};
 use harness::run::{self, RunOptions};
 use harness::scenario::ControllerKind;
 use harness::simulation::Status;
@@ -76,7 +76,7 @@ pub struct Metrics {
     /// Time from `last_contact_end_s` to the settled return to the task, s.
     pub time_to_return_s: Option<f64>,
     /// Highest pain_class in the trace (always 1 for the baseline).
-    pub max_pain_class: u8,
+    pub max_pain_class: PainClass,
     /// `pain I`…`pain IV` (aRNS); `task`, `returning`, `stopped`, `holding` (baseline).
     pub final_state: String,
 }
@@ -86,7 +86,7 @@ struct Trace {
     t: Vec<f64>,
     depth: Vec<f64>,
     force: Vec<f64>,
-    pain: Vec<u8>,
+    pain: Vec<PainClass>,
     q: Vec<Vec<f64>>,
     qd: Vec<Vec<f64>>,
 }
@@ -136,7 +136,15 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
         tr.t.push(num(ct)?);
         tr.depth.push(num(cd)?);
         tr.force.push(num(cf)?);
-        tr.pain.push(num(cp)? as u8);
+        let class = num(cp)?;
+        tr.pain.push(
+            PainClass::try_from(class as u8)
+                .ok()
+                .filter(|c| f64::from(c.as_number()) == class)
+                .with_context(|| {
+                    format!("{}: line {}: pain_class {class} is not 1..=4", path.display(), li + 2)
+                })?,
+        );
         tr.q.push(cq.iter().map(|&c| num(c)).collect::<Result<_, _>>()?);
         tr.qd
             .push(cqd.iter().map(|&c| num(c)).collect::<Result<_, _>>()?);
@@ -181,10 +189,10 @@ impl Metrics {
             }
             (k < rows).then(|| tr.t[k] - tr.t[k0])
         });
-        let max_pain_class = tr.pain.iter().copied().max().unwrap_or(1);
+        let max_pain_class = tr.pain.iter().copied().max().unwrap_or(PainClass::I);
         let final_state = match (baseline, rows) {
             (_, 0) => "empty".to_owned(),
-            (None, _) => format!("pain {}", pain_class_label(tr.pain[rows - 1])),
+            (None, _) => format!("pain {}", tr.pain[rows - 1]),
             (Some(reaction), _) => {
                 let last = &tr.qd[rows - 1];
                 if last.as_slice() == q_task {
@@ -273,7 +281,7 @@ fn table(rows: &[Metrics]) -> String {
             r.time_in_contact_s,
             opt(r.time_to_return_s, 3),
             r.final_state,
-            pain_class_label(r.max_pain_class),
+            r.max_pain_class,
         );
     }
     s

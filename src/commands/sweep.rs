@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{bad_input, dir_name, runtime, Failure};
 use crate::CATALOG;
-use harness::record::pain_class_label;
+use harness::record::ClassChange;
 
 /// Arguments of `arns sweep`.
 #[derive(Debug, clap::Args)]
@@ -57,14 +57,9 @@ fn line(e: &VariantEntry) -> String {
     let mech: Vec<String> = e
         .transitions
         .iter()
-        .filter(|t| t.channel == harness::record::Channel::Mechanical)
-        .map(|t| {
-            format!(
-                "{}→{} {:.4} s",
-                pain_class_label(t.from),
-                pain_class_label(t.to),
-                t.t
-            )
+        .filter_map(|t| match t.change {
+            ClassChange::Mechanical { from, to } => Some(format!("{from}→{to} {:.4} s", t.t)),
+            ClassChange::Thermal { .. } => None,
         })
         .collect();
     if !mech.is_empty() {

@@ -175,7 +175,7 @@ impl Recorder for Collect {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         self.force.push(r.force_n);
         self.depth.push(r.depth_m);
-        self.pain.push(r.pain_class);
+        self.pain.push(r.pain_class.as_number());
         self.q.push(r.q.to_vec());
         self.q_d.push(r.q_d.to_vec());
         Ok(())

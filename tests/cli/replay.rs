@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use arns_core::spiking::reference::PerNeuronSim;
-use arns_core::ArnsConfig;
+use arns_core::{ArnsConfig, PainClass, ThermalClass};
 use arns_io::replay::{self, Row, StimulusReader};
 use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
@@ -247,7 +247,7 @@ fn check_against_hand(rows: &[Row], samples: &[(f64, f64, f64)], cfg: &ArnsConfi
             row.xi,
             e[4]
         );
-        assert_eq!(row.pain_class as f64, e[5], "{}: pain class", ctx());
+        assert_eq!(f64::from(row.pain_class.as_number()), e[5], "{}: pain class", ctx());
     }
 }
 
@@ -302,7 +302,7 @@ fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
         "{}",
         peak.p_sigma
     );
-    assert_eq!(peak.pain_class, 2);
+    assert_eq!(peak.pain_class, PainClass::II);
     // ξ at the end of a monotone ramp is a·W(δ) (exact integral of a F δ̇).
     assert!(close(peak.xi, h.a * h.w(0.0024, 0.1), 1e-12), "{}", peak.xi);
     // Hold: r constant → r_v = 0, ξ decays as ξ_v − ½ ξ̇_r (j T_s)²; r_eff alternates
@@ -328,7 +328,7 @@ fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
         (0.0, 0.0, 0.0, 0.0)
     );
     assert!(last.xi > 0.0);
-    assert_eq!(last.pain_class, 2);
+    assert_eq!(last.pain_class, PainClass::II);
 }
 
 #[test]
@@ -387,8 +387,9 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
             r_v: get(r, "r_v"),
             p_sigma: get(r, "p_sigma"),
             xi: get(r, "xi"),
-            pain_class: get(r, "pain_class") as u8,
-            thermal_class: get(r, "thermal_class") as u8,
+            pain_class: PainClass::from_number(get(r, "pain_class") as u8).expect("pain class"),
+            thermal_class: ThermalClass::from_number(get(r, "thermal_class") as u8)
+                .expect("thermal class"),
         })
         .collect();
     // The CLI prints floats in shortest round-trip form: re-printing gives the same text.
@@ -400,15 +401,15 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
 
     let first = |pred: &dyn Fn(&Row) -> bool| rows.iter().position(pred).expect("found");
     // Rises exactly where p crosses s1 = 5 and s2 = 30 (defaults); 3 mm (δ* = 4 mm, p ≈ 51) stays below s3 = 120.
-    assert_eq!(first(&|r| r.pain_class >= 2), first(&|r| r.p_sigma >= 5.0));
-    assert_eq!(first(&|r| r.pain_class >= 3), first(&|r| r.p_sigma >= 30.0));
-    assert!(rows.iter().all(|r| r.pain_class <= 3));
+    assert_eq!(first(&|r| r.pain_class >= PainClass::II), first(&|r| r.p_sigma >= 5.0));
+    assert_eq!(first(&|r| r.pain_class >= PainClass::III), first(&|r| r.p_sigma >= 30.0));
+    assert!(rows.iter().all(|r| r.pain_class <= PainClass::III));
     let s_zero = |r: &Row| r.p_sigma == 0.0 && r.r_delta == 0.0 && r.r_v == 0.0 && r.xi == 0.0;
-    let rise = first(&|r| r.pain_class >= 2);
+    let rise = first(&|r| r.pain_class >= PainClass::II);
     let back = rise
         + rows[rise..]
             .iter()
-            .position(|r| r.pain_class == 1)
+            .position(|r| r.pain_class == PainClass::I)
             .expect("back to I");
     let zero = rise + rows[rise..].iter().position(s_zero).expect("s = 0");
     assert_eq!(back, zero, "back to I exactly at the first step with s = 0");
@@ -416,14 +417,14 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
         back > 401,
         "contact ends at row 400 but ξ keeps s ≠ 0 for a while"
     );
-    assert!(rows[back - 1].xi > 0.0 && rows[back - 1].pain_class == 3);
+    assert!(rows[back - 1].xi > 0.0 && rows[back - 1].pain_class == PainClass::III);
     // Between the rise and the return, the class never steps down.
     for w in rows[..back].windows(2) {
         assert!(w[1].pain_class >= w[0].pain_class, "t = {}", w[1].t_s);
     }
-    assert!(rows[back..].iter().all(|r| r.pain_class == 1));
+    assert!(rows[back..].iter().all(|r| r.pain_class == PainClass::I));
     assert!(
-        rows.iter().all(|r| r.thermal_class == 1),
+        rows.iter().all(|r| r.thermal_class == ThermalClass::Normal),
         "no t_ac column: no thermal stimulus"
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -459,7 +460,7 @@ fn hot_touch_gives_thermal_class_2_and_back_to_1_after_the_4_s_hold() {
             .iter()
             .position(|&v| v <= 1920.0)
             .expect("cools");
-    assert!(rows[..hot_from].iter().all(|r| r.thermal_class == 1));
+    assert!(rows[..hot_from].iter().all(|r| r.thermal_class == ThermalClass::Normal));
     // Hot from the first sample above H = 1920; the 4 s hold counts samples at or below H:
     // the 400th such sample (cool_from + 399) is the first back to normal.
     for (k, r) in rows.iter().enumerate() {
@@ -469,7 +470,8 @@ fn hot_touch_gives_thermal_class_2_and_back_to_1_after_the_4_s_hold() {
             1
         };
         assert_eq!(
-            r.thermal_class, expect,
+            r.thermal_class.as_number(),
+            expect,
             "row {k}, t = {} s, T_AC = {}",
             r.t_s, tac[k]
         );
@@ -479,7 +481,7 @@ fn hot_touch_gives_thermal_class_2_and_back_to_1_after_the_4_s_hold() {
         "normal again 4 s (400 samples) after T_AC fell to H"
     );
     // A light touch (0.2 mm, p = r(0.4 mm) ≈ 1 < 5) causes no mechanical pain.
-    assert!(rows.iter().all(|r| r.pain_class == 1));
+    assert!(rows.iter().all(|r| r.pain_class == PainClass::I));
 }
 
 // ---------------------------------------------------------------- round trip

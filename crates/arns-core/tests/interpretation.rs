@@ -12,6 +12,52 @@ fn p(v: f64) -> SpikeState {
 fn class_numbers_are_one_based() {
     assert_eq!(PainClass::I.as_number(), 1);
     assert_eq!(PainClass::IV.as_number(), 4);
+    assert_eq!(ThermalClass::Normal.as_number(), 1);
+    assert_eq!(ThermalClass::Hot.as_number(), 2);
+    for n in 0..=255u8 {
+        let pain = PainClass::from_number(n);
+        assert_eq!(pain.is_some(), (1..=4).contains(&n), "{n}");
+        assert_eq!(pain.map(PainClass::as_number), pain.map(|_| n));
+        let thermal = ThermalClass::from_number(n);
+        assert_eq!(thermal.is_some(), (1..=2).contains(&n), "{n}");
+        assert_eq!(thermal.map(ThermalClass::as_number), thermal.map(|_| n));
+    }
+}
+
+#[test]
+fn classes_read_as_numerals_and_words_and_serialize_as_their_numbers() {
+    let names: Vec<String> = [PainClass::I, PainClass::II, PainClass::III, PainClass::IV]
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    assert_eq!(names, ["I", "II", "III", "IV"]);
+    assert_eq!(ThermalClass::Normal.to_string(), "normal");
+    assert_eq!(ThermalClass::Hot.to_string(), "hot");
+    assert_eq!("III".parse::<PainClass>(), Ok(PainClass::III));
+    assert_eq!("hot".parse::<ThermalClass>(), Ok(ThermalClass::Hot));
+    assert!("V".parse::<PainClass>().is_err());
+    // Traces and summaries store numbers.
+    assert_eq!(serde_json::to_string(&PainClass::III).unwrap(), "3");
+    assert_eq!(serde_json::to_string(&ThermalClass::Hot).unwrap(), "2");
+    assert_eq!(serde_json::from_str::<PainClass>("4").unwrap(), PainClass::IV);
+    let e = serde_json::from_str::<PainClass>("5").unwrap_err().to_string();
+    assert!(e.contains("5 is not a pain class number (expected 1..=4)"), "{e}");
+    let e = serde_json::from_str::<ThermalClass>("0").unwrap_err().to_string();
+    assert!(e.contains("0 is not a thermal class number (expected 1..=2)"), "{e}");
+}
+
+#[test]
+fn channel_json_and_display_names_agree_for_every_channel() {
+    assert_eq!(Channel::COUNT, Channel::ALL.len());
+    let names: Vec<&str> = Channel::ALL.iter().map(|c| c.name()).collect();
+    assert_eq!(names, ["p", "r", "r_v", "xi"], "Eq. (14) order");
+    for (i, &c) in Channel::ALL.iter().enumerate() {
+        assert_eq!(c.index(), i);
+        assert_eq!(serde_json::to_string(&c).unwrap(), format!("\"{}\"", c.name()));
+        assert_eq!(c.to_string(), c.name());
+        let back: Channel = serde_json::from_str(&format!("\"{c}\"")).unwrap();
+        assert_eq!(back, c);
+    }
 }
 
 #[test]

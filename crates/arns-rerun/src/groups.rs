@@ -3,7 +3,7 @@
 
 use ::rerun::{Color, EntityPath};
 
-use harness::record::{pain_class_label, StepRecord};
+use harness::record::StepRecord;
 
 use super::*;
 
@@ -58,8 +58,8 @@ impl Field {
             Field::TauFf(j) => at(r.tau_ff, j),
             Field::Tau(j) => at(r.tau, j),
             Field::Saturated => f64::from(r.saturated),
-            Field::PainClass => f64::from(r.pain_class),
-            Field::ThermalClass => f64::from(r.thermal_class),
+            Field::PainClass => f64::from(r.pain_class.as_number()),
+            Field::ThermalClass => f64::from(r.thermal_class.as_number()),
         }
     }
 }
@@ -100,7 +100,7 @@ pub(crate) struct ContactBuffer {
 #[derive(Debug)]
 pub(crate) struct LaneBuffer {
     pub(crate) path: EntityPath,
-    pub(crate) last: Option<u8>,
+    pub(crate) last: Option<&'static str>,
     pub(crate) steps: Vec<i64>,
     pub(crate) times: Vec<f64>,
     pub(crate) states: Vec<&'static str>,
@@ -117,12 +117,13 @@ impl LaneBuffer {
         }
     }
 
-    pub(crate) fn push(&mut self, step: i64, t_s: f64, class: u8) {
+    /// Records the lane's state `class` (its name) at a step, if it changed.
+    pub(crate) fn push(&mut self, step: i64, t_s: f64, class: &'static str) {
         if self.last != Some(class) {
             self.last = Some(class);
             self.steps.push(step);
             self.times.push(t_s);
-            self.states.push(pain_class_label(class));
+            self.states.push(class);
         }
     }
 }

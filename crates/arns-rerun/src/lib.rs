@@ -44,7 +44,7 @@ use ::rerun::{
     ViewCoordinates,
 };
 
-use harness::record::{pain_class_label, Channel, Event, EventKind, Recorder, StepRecord};
+use harness::record::{ClassChange, Event, EventKind, PainClass, Recorder, StepRecord};
 
 mod from_model;
 mod groups;
@@ -330,8 +330,8 @@ impl RerunRecorder {
                 g.values.push(f.get(rec));
             }
         }
-        self.lanes[0].push(step, t, rec.pain_class);
-        self.lanes[1].push(step, t, rec.thermal_class);
+        self.lanes[0].push(step, t, rec.pain_class.into());
+        self.lanes[1].push(step, t, thermal_lane_state(rec.thermal_class));
 
         // A pose when simulated time reaches the next 1/rate boundary (not every step).
         const EPS: f64 = 1e-9;
@@ -523,6 +523,11 @@ impl RerunRecorder {
     }
 }
 
+/// The thermal lane's state name: the numeral of the class number (I = normal, II = hot).
+fn thermal_lane_state(c: harness::record::ThermalClass) -> &'static str {
+    ["I", "II"][c.as_number() as usize - 1]
+}
+
 /// The text and level of an event's log line.
 ///
 /// Transitions read "mechanical pain II → III" / "thermal pain I → II", at level INFO when the
@@ -530,25 +535,27 @@ impl RerunRecorder {
 pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
     use ::rerun::TextLogLevel;
     match kind {
-        EventKind::Transition { channel, from, to } => {
-            let name = match channel {
-                Channel::Mechanical => "mechanical",
-                Channel::Thermal => "thermal",
+        EventKind::Transition(change) => {
+            let level = match change {
+                _ if !change.rises() => TextLogLevel::INFO,
+                ClassChange::Mechanical {
+                    to: PainClass::IV, ..
+                } => TextLogLevel::ERROR,
+                ClassChange::Mechanical {
+                    to: PainClass::III, ..
+                }
+                | ClassChange::Thermal { .. } => TextLogLevel::WARN,
+                ClassChange::Mechanical { .. } => TextLogLevel::INFO,
             };
-            let level = match (channel, to) {
-                _ if to <= from => TextLogLevel::INFO,
-                (Channel::Mechanical, 4..) => TextLogLevel::ERROR,
-                (Channel::Mechanical, 3) | (Channel::Thermal, 2..) => TextLogLevel::WARN,
-                _ => TextLogLevel::INFO,
-            };
-            (
-                format!(
-                    "{name} pain {} → {}",
-                    pain_class_label(*from),
-                    pain_class_label(*to)
+            let text = match change {
+                ClassChange::Mechanical { .. } => format!("mechanical pain {change}"),
+                ClassChange::Thermal { from, to } => format!(
+                    "thermal pain {} → {}",
+                    thermal_lane_state(*from),
+                    thermal_lane_state(*to)
                 ),
-                level,
-            )
+            };
+            (text, level)
         }
         EventKind::Note(s) => (s.to_string(), TextLogLevel::INFO),
         EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use arns_rerun::{
     self as rr, readback, BodyGeoms, Geom, GeomKind, RecordingMeta, RerunRecorder, SceneGeometry,
 };
-use harness::record::{Channel, ContactViz, Event, EventKind, Recorder, StepRecord};
+use harness::record::{
+    ClassChange, ContactViz, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass,
+};
 
 const DT_S: f64 = 0.001;
 /// More than two batches ([`rr::BATCH_STEPS`]), so the readback joins several chunks per entity.
@@ -77,20 +79,20 @@ fn scene() -> SceneGeometry {
 }
 
 /// Hand-made mechanical class sequence: I for 0.5 s, II, III, then IV from 1.5 s.
-fn pain_class(k: u64) -> u8 {
+fn pain_class(k: u64) -> PainClass {
     match k {
-        0..500 => 1,
-        500..1000 => 2,
-        1000..1500 => 3,
-        _ => 4,
+        0..500 => PainClass::I,
+        500..1000 => PainClass::II,
+        1000..1500 => PainClass::III,
+        _ => PainClass::IV,
     }
 }
 
-fn thermal_class(k: u64) -> u8 {
+fn thermal_class(k: u64) -> ThermalClass {
     if k < 1800 {
-        1
+        ThermalClass::Normal
     } else {
-        2
+        ThermalClass::Hot
     }
 }
 
@@ -108,19 +110,17 @@ fn events() -> Vec<Event> {
         at(0, EventKind::Note("press starts".into())),
         at(
             500,
-            EventKind::Transition {
-                channel: Channel::Mechanical,
-                from: 1,
-                to: 2,
-            },
+            EventKind::Transition(ClassChange::Mechanical {
+                from: PainClass::I,
+                to: PainClass::II,
+            }),
         ),
         at(
             1500,
-            EventKind::Transition {
-                channel: Channel::Mechanical,
-                from: 3,
-                to: 4,
-            },
+            EventKind::Transition(ClassChange::Mechanical {
+                from: PainClass::III,
+                to: PainClass::IV,
+            }),
         ),
         at(2000, EventKind::Warning("contact chattering".into())),
     ]
@@ -285,13 +285,13 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     // One pain-class sample per control step, equal to what was written, in order.
     let classes = readback::read_pain_classes(&path).unwrap();
     let want: Vec<(i64, f64)> = (0..STEPS)
-        .map(|k| (k as i64, f64::from(pain_class(k))))
+        .map(|k| (k as i64, f64::from(pain_class(k).as_number())))
         .collect();
     assert_eq!(classes.len(), STEPS as usize);
     assert_eq!(classes, want);
     let thermal = rrd.scalars(rr::ENTITY_THERMAL_CLASS);
     let want: Vec<(i64, f64)> = (0..STEPS)
-        .map(|k| (k as i64, f64::from(thermal_class(k))))
+        .map(|k| (k as i64, f64::from(thermal_class(k).as_number())))
         .collect();
     assert_eq!(thermal, want);
     // A per-joint series (instance j of its group) has every step too.
@@ -394,7 +394,7 @@ fn run_finished_incomplete_is_readable_and_marked_incomplete() {
     assert_eq!(classes.len(), steps as usize);
     assert_eq!(
         classes.last(),
-        Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1))))
+        Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1).as_number())))
     );
     assert_eq!(
         readback::read_event_texts(&path).unwrap(),
@@ -466,8 +466,8 @@ fn short_joint_slices_are_rejected_not_recorded() {
         r_eff: 0.0,
         r_v: 0.0,
         xi: 0.0,
-        pain_class: 1,
-        thermal_class: 1,
+        pain_class: PainClass::I,
+        thermal_class: ThermalClass::Normal,
         q: &q,
         q_d: &q,
         k_d: &q,
@@ -523,8 +523,8 @@ fn overhead_per_step() {
             r_eff: 0.1,
             r_v: 0.1,
             xi: 0.1,
-            pain_class: 1 + (k / 15_000) as u8,
-            thermal_class: 1,
+            pain_class: PainClass::from_number(1 + (k / 15_000) as u8).unwrap_or(PainClass::IV),
+            thermal_class: ThermalClass::Normal,
             q: &q,
             q_d: &q,
             k_d: &q,

@@ -24,8 +24,8 @@ fn fingerprint(r: &StepRecord<'_>, events: &[harness::record::Event]) -> Vec<u64
         r.r_eff.to_bits(),
         r.r_v.to_bits(),
         r.xi.to_bits(),
-        u64::from(r.pain_class),
-        u64::from(r.thermal_class),
+        u64::from(r.pain_class.as_number()),
+        u64::from(r.thermal_class.as_number()),
         u64::from(r.saturated),
     ];
     for xs in [r.q, r.q_d, r.k_d, r.tau_ff, r.tau, r.xpos, r.xquat] {

@@ -270,16 +270,10 @@ pub fn decimate(points: &[(f64, f64)], x: &Range<f64>, buckets: usize) -> Vec<(f
 
 fn roman(v: f64) -> String {
     let r = v.round();
-    if (v - r).abs() > 1e-6 {
+    if (v - r).abs() > 1e-6 || !(1.0..=4.0).contains(&r) {
         return String::new();
     }
-    match r as i64 {
-        1 => "I".into(),
-        2 => "II".into(),
-        3 => "III".into(),
-        4 => "IV".into(),
-        _ => String::new(),
-    }
+    arns_core::PainClass::from_number(r as u8).map_or_else(String::new, |c| c.to_string())
 }
 
 /// Tick text without trailing noise: integers as integers, else up to 4 significant digits.

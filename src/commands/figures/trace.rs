@@ -69,7 +69,7 @@ impl Recorder for Trace {
         self.r_v.push(r.r_v);
         self.p.push(r.p_sigma);
         self.xi.push(r.xi);
-        self.class.push(r.pain_class);
+        self.class.push(r.pain_class.as_number());
         for (k, &j) in self.joints.iter().enumerate() {
             let get = |s: &[f64]| s.get(j).copied().unwrap_or(f64::NAN);
             self.q[k].push(get(r.q));

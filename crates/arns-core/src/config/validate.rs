@@ -22,7 +22,7 @@ fn check_state(
     ok: impl Fn(f64) -> bool,
     expected: &str,
 ) -> Result<(), ConfigError> {
-    for c in Channel::ALL {
+    for &c in Channel::ALL {
         let v = s[c];
         if !ok(v) {
             return Err(ConfigError::invalid(

@@ -21,7 +21,27 @@ use crate::config::{InterpretationConfig, SwitchRule, ThermalConfig};
 use crate::spiking::{Channel, SpikeState};
 
 /// Robot pain class (Table I).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+///
+/// Displayed as its Roman numeral (`I` … `IV`, [`std::fmt::Display`] and `FromStr` derived
+/// from the variant names); traces, summaries and transition lists store its number 1–4
+/// (serde goes through [`PainClass::as_number`]).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
+#[serde(into = "u8", try_from = "u8")]
 pub enum PainClass {
     /// No pain: no or soft contact — fulfil the task, compensate.
     I,
@@ -43,10 +63,35 @@ impl PainClass {
     pub const fn index(self) -> usize {
         self as usize
     }
+
+    /// The class of number `n` (1 = I … 4 = IV), `None` outside 1..=4.
+    pub fn from_number(n: u8) -> Option<Self> {
+        let i = usize::from(n).checked_sub(1)?;
+        <Self as strum::VariantArray>::VARIANTS.get(i).copied()
+    }
 }
 
 /// Thermal pain class (Sec. IV-B): only two classes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+///
+/// Displayed as `normal` / `hot`; traces and summaries store its number 1 (normal) or 2 (hot).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantArray,
+)]
+#[serde(into = "u8", try_from = "u8")]
+#[strum(serialize_all = "lowercase")]
 pub enum ThermalClass {
     /// No thermal reflex.
     Normal,
@@ -56,13 +101,50 @@ pub enum ThermalClass {
 
 impl ThermalClass {
     /// 1 (normal) or 2 (hot), as in traces and summaries.
-    pub fn as_number(self) -> u8 {
-        match self {
-            ThermalClass::Normal => 1,
-            ThermalClass::Hot => 2,
-        }
+    pub const fn as_number(self) -> u8 {
+        self as u8 + 1
+    }
+
+    /// The class of number `n` (1 = normal, 2 = hot), `None` otherwise.
+    pub fn from_number(n: u8) -> Option<Self> {
+        let i = usize::from(n).checked_sub(1)?;
+        <Self as strum::VariantArray>::VARIANTS.get(i).copied()
     }
 }
+
+/// A class number outside the classes of its channel (pain 1–4, thermal 1–2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("{number} is not a {channel} class number (expected 1..={max})")]
+pub struct ClassNumberError {
+    /// The number read.
+    pub number: u8,
+    /// `pain` or `thermal`.
+    pub channel: &'static str,
+    /// The highest class number of the channel.
+    pub max: u8,
+}
+
+macro_rules! class_numbers {
+    ($class:ty, $channel:literal) => {
+        impl From<$class> for u8 {
+            fn from(c: $class) -> u8 {
+                c.as_number()
+            }
+        }
+        impl TryFrom<u8> for $class {
+            type Error = ClassNumberError;
+            fn try_from(number: u8) -> Result<Self, ClassNumberError> {
+                <$class>::from_number(number).ok_or(ClassNumberError {
+                    number,
+                    channel: $channel,
+                    max: <$class as strum::VariantArray>::VARIANTS.len() as u8,
+                })
+            }
+        }
+    };
+}
+class_numbers!(PainClass, "pain");
+class_numbers!(ThermalClass, "thermal");
 
 /// The pain reflex graph (Fig. 6).
 #[derive(Debug, Clone)]

@@ -23,30 +23,46 @@ use crate::tissue::Tissue;
 
 /// A channel of the spiking state s (Eq. (14)).
 ///
-/// The state is extensible: add a variant here (e.g. temperature), bump [`Channel::COUNT`]
-/// and [`Channel::ALL`]; every gain vector and threshold follows, since they are all
-/// [`SpikeState`]s.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// The state is extensible: add a variant here (e.g. temperature); [`Channel::COUNT`],
+/// [`Channel::ALL`] and the names follow from the variants, and every gain vector and
+/// threshold follows, since they are all [`SpikeState`]s. The JSON name (serde) and the
+/// display name (strum) are the same; a test checks every variant.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+    strum::EnumCount,
+    strum::VariantArray,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Channel {
     /// Compressive-stress spiking p(σ), Eq. (4). Counts.
-    #[serde(rename = "p")]
     P,
     /// Penetration-depth spiking r(δ), Eq. (1). Counts.
-    #[serde(rename = "r")]
     R,
     /// Penetration-velocity spiking r_v = |ṙ|, Eq. (3). Counts per second.
     #[serde(rename = "r_v")]
+    #[strum(serialize = "r_v")]
     Rv,
     /// Repetitiveness ξ, Eq. (7). Dimensionless.
-    #[serde(rename = "xi")]
     Xi,
 }
 
 impl Channel {
     /// Number of channels.
-    pub const COUNT: usize = 4;
+    pub const COUNT: usize = <Channel as strum::EnumCount>::COUNT;
     /// All channels in the order of Eq. (14): [p, r, r_v, ξ].
-    pub const ALL: [Channel; Channel::COUNT] = [Channel::P, Channel::R, Channel::Rv, Channel::Xi];
+    pub const ALL: &'static [Channel] = <Channel as strum::VariantArray>::VARIANTS;
 
     /// Index in the state vector (Eq. (14) order).
     pub const fn index(self) -> usize {
@@ -54,13 +70,8 @@ impl Channel {
     }
 
     /// JSON / display name (`p`, `r`, `r_v`, `xi`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Channel::P => "p",
-            Channel::R => "r",
-            Channel::Rv => "r_v",
-            Channel::Xi => "xi",
-        }
+    pub fn name(self) -> &'static str {
+        self.into()
     }
 }
 

@@ -163,10 +163,10 @@ pub struct Row {
     pub p_sigma: f64,
     /// Repetitiveness ξ, Eq. (7).
     pub xi: f64,
-    /// Pain class 1..=4 (I..IV).
-    pub pain_class: u8,
-    /// Thermal class 1 (normal) or 2 (hot).
-    pub thermal_class: u8,
+    /// Pain class (1..=4 in the CSV).
+    pub pain_class: arns_core::PainClass,
+    /// Thermal class (1 = normal, 2 = hot in the CSV).
+    pub thermal_class: arns_core::ThermalClass,
 }
 
 impl Row {
@@ -182,8 +182,8 @@ impl Row {
             self.r_v,
             self.p_sigma,
             self.xi,
-            self.pain_class,
-            self.thermal_class
+            self.pain_class.as_number(),
+            self.thermal_class.as_number()
         );
     }
 }
@@ -294,8 +294,8 @@ impl Replayer {
             r_v: o.spikes[Channel::Rv],
             p_sigma: o.spikes[Channel::P],
             xi: o.spikes[Channel::Xi],
-            pain_class: o.pain.as_number(),
-            thermal_class: o.thermal.as_number(),
+            pain_class: o.pain,
+            thermal_class: o.thermal,
         })
     }
 }

@@ -75,8 +75,8 @@ impl Recorder for CsvRecorder {
             r.r_eff,
             r.r_v,
             r.xi,
-            r.pain_class,
-            r.thermal_class,
+            r.pain_class.as_number(),
+            r.thermal_class.as_number(),
             r.saturated
         );
         for i in 0..r.q.len() {

@@ -7,6 +7,9 @@
 
 use std::sync::Arc;
 
+pub use arns_core::interpretation::ClassNumberError;
+pub use arns_core::{PainClass, ThermalClass};
+
 /// Everything recorded about one control step. Borrowed so that recording allocates nothing
 /// on the per-step path.
 #[derive(Debug, Clone, Copy)]
@@ -29,10 +32,10 @@ pub struct StepRecord<'a> {
     pub r_eff: f64,
     pub r_v: f64,
     pub xi: f64,
-    /// Mechanical pain class 1..=4 (I..IV).
-    pub pain_class: u8,
-    /// Thermal pain class 1..=2.
-    pub thermal_class: u8,
+    /// Mechanical pain class (I..IV; 1..=4 in the CSV).
+    pub pain_class: PainClass,
+    /// Thermal pain class (normal, hot; 1..=2 in the CSV).
+    pub thermal_class: ThermalClass,
     /// Joint positions q, rad (or m for the 1-DoF rig).
     pub q: &'a [f64],
     /// Adapted equilibrium q_d.
@@ -61,18 +64,85 @@ pub struct ContactViz {
 }
 
 /// Which pain channel a transition belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    strum::Display,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "lowercase")]
+#[strum(serialize_all = "lowercase")]
 pub enum Channel {
     Mechanical,
     Thermal,
 }
 
+/// A class transition of one channel, typed by the channel's classes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClassChange {
+    Mechanical { from: PainClass, to: PainClass },
+    Thermal { from: ThermalClass, to: ThermalClass },
+}
+
+impl ClassChange {
+    /// The channel of the change.
+    pub const fn channel(self) -> Channel {
+        match self {
+            ClassChange::Mechanical { .. } => Channel::Mechanical,
+            ClassChange::Thermal { .. } => Channel::Thermal,
+        }
+    }
+
+    /// The class numbers (from, to) as traces and summaries store them (I = 1, normal = 1).
+    pub const fn numbers(self) -> (u8, u8) {
+        match self {
+            ClassChange::Mechanical { from, to } => (from.as_number(), to.as_number()),
+            ClassChange::Thermal { from, to } => (from.as_number(), to.as_number()),
+        }
+    }
+
+    /// The change of `channel` between two class numbers; an error names a number that is
+    /// not a class of that channel.
+    pub fn from_numbers(channel: Channel, from: u8, to: u8) -> Result<Self, ClassNumberError> {
+        Ok(match channel {
+            Channel::Mechanical => ClassChange::Mechanical {
+                from: from.try_into()?,
+                to: to.try_into()?,
+            },
+            Channel::Thermal => ClassChange::Thermal {
+                from: from.try_into()?,
+                to: to.try_into()?,
+            },
+        })
+    }
+
+    /// True when the class rises (a new or worse pain).
+    pub const fn rises(self) -> bool {
+        let (from, to) = self.numbers();
+        to > from
+    }
+}
+
+/// `II → III`, `normal → hot`: the classes' own names.
+impl std::fmt::Display for ClassChange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ClassChange::Mechanical { from, to } => write!(f, "{from} → {to}"),
+            ClassChange::Thermal { from, to } => write!(f, "{from} → {to}"),
+        }
+    }
+}
+
 /// Something that happened at a point in simulated time.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EventKind {
-    /// A pain-class transition (classes 1-based: I = 1).
-    Transition { channel: Channel, from: u8, to: u8 },
+    /// A pain-class transition.
+    Transition(ClassChange),
     /// A scripted scenario event or a notable occurrence (press starts, contact lost, reset).
     /// Shared text, so emitting it allocates nothing.
     Note(Arc<str>),
@@ -85,17 +155,6 @@ pub struct Event {
     pub step: u64,
     pub t_s: f64,
     pub kind: EventKind,
-}
-
-/// Roman numeral of a pain class number (1 = I … 4 = IV), "?" for anything else.
-pub fn pain_class_label(class: u8) -> &'static str {
-    match class {
-        1 => "I",
-        2 => "II",
-        3 => "III",
-        4 => "IV",
-        _ => "?",
-    }
 }
 
 /// A sink for a run's trace.

@@ -3,18 +3,56 @@
 
 use serde::Serialize;
 
-use super::{Channel, Event, EventKind, Recorder, StepRecord};
+use super::{Channel, ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass};
 use crate::scenario::Scenario;
 use crate::simulation::Status;
 
-/// One pain-class transition.
+/// One pain-class transition. JSON: `{"t": 0.123, "channel": "mechanical", "from": 2, "to": 3}`
+/// (class numbers, I = 1, normal = 1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+#[serde(into = "TransitionJson", try_from = "TransitionJson")]
 pub struct Transition {
     /// Simulated time of the first step in the new class, s.
     pub t: f64,
-    pub channel: Channel,
-    pub from: u8,
-    pub to: u8,
+    /// The classes left and entered.
+    pub change: ClassChange,
+}
+
+impl Transition {
+    /// The channel of the transition.
+    pub const fn channel(&self) -> Channel {
+        self.change.channel()
+    }
+}
+
+/// The JSON form of a [`Transition`].
+#[derive(Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransitionJson {
+    t: f64,
+    channel: Channel,
+    from: u8,
+    to: u8,
+}
+
+impl From<Transition> for TransitionJson {
+    fn from(tr: Transition) -> Self {
+        let (from, to) = tr.change.numbers();
+        TransitionJson {
+            t: tr.t,
+            channel: tr.channel(),
+            from,
+            to,
+        }
+    }
+}
+
+impl TryFrom<TransitionJson> for Transition {
+    type Error = super::ClassNumberError;
+    fn try_from(j: TransitionJson) -> Result<Self, Self::Error> {
+        let change = ClassChange::from_numbers(j.channel, j.from, j.to)?;
+        Ok(Transition { t: j.t, change })
+    }
 }
 
 /// Peak values over the run.
@@ -40,8 +78,10 @@ pub struct Summary {
     pub saturated_steps: u64,
     /// MuJoCo warnings raised during the run (name, count).
     pub mujoco_warnings: Vec<(String, i32)>,
-    pub final_pain_class: u8,
-    pub final_thermal_class: u8,
+    /// Class of the last step (its number in the JSON).
+    pub final_pain_class: PainClass,
+    /// Thermal class of the last step (its number in the JSON).
+    pub final_thermal_class: ThermalClass,
 }
 
 /// A sink that accumulates a [`Summary`]; [`SummaryRecorder::summary`] completes it with how
@@ -67,8 +107,8 @@ impl SummaryRecorder {
                 peak: Peak::default(),
                 saturated_steps: 0,
                 mujoco_warnings: Vec::new(),
-                final_pain_class: 1,
-                final_thermal_class: 1,
+                final_pain_class: PainClass::I,
+                final_thermal_class: ThermalClass::Normal,
             },
         }
     }
@@ -100,18 +140,41 @@ impl Recorder for SummaryRecorder {
     }
 
     fn record_event(&mut self, ev: &Event) -> std::io::Result<()> {
-        if let EventKind::Transition { channel, from, to } = ev.kind {
-            self.summary.transitions.push(Transition {
-                t: ev.t_s,
-                channel,
-                from,
-                to,
-            });
+        if let EventKind::Transition(change) = ev.kind {
+            self.summary.transitions.push(Transition { t: ev.t_s, change });
         }
         Ok(())
     }
 
     fn finish(&mut self, _complete: bool) -> std::io::Result<()> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transitions_are_stored_as_channel_and_class_numbers() {
+        let tr = Transition {
+            t: 0.25,
+            change: ClassChange::Mechanical {
+                from: PainClass::II,
+                to: PainClass::III,
+            },
+        };
+        let json = serde_json::to_string(&tr).unwrap();
+        assert_eq!(json, r#"{"t":0.25,"channel":"mechanical","from":2,"to":3}"#);
+        assert_eq!(serde_json::from_str::<Transition>(&json).unwrap(), tr);
+        assert_eq!(tr.change.to_string(), "II → III");
+        let hot = r#"{"t":1.0,"channel":"thermal","from":1,"to":2}"#;
+        let hot: Transition = serde_json::from_str(hot).unwrap();
+        assert_eq!(hot.change.to_string(), "normal → hot");
+        assert!(hot.change.rises());
+        // A thermal class 3 does not exist; a pain class 3 does.
+        let bad = r#"{"t":1.0,"channel":"thermal","from":2,"to":3}"#;
+        let e = serde_json::from_str::<Transition>(bad).unwrap_err().to_string();
+        assert!(e.contains("3 is not a thermal class number"), "{e}");
     }
 }

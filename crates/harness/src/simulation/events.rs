@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use crate::controller::Output;
-use crate::record::{Channel, Event, EventKind};
+use crate::record::{ClassChange, Event, EventKind, PainClass, ThermalClass};
 use crate::script::{clone_with_room, Fired};
 
 /// Events between steps: what changed since the previous step. Preallocated, so that a step
@@ -11,8 +11,8 @@ use crate::script::{clone_with_room, Fired};
 #[derive(Debug)]
 pub(super) struct EventTracker {
     pub(super) list: Vec<Event>,
-    pain: u8,
-    thermal: u8,
+    pain: PainClass,
+    thermal: ThermalClass,
     in_contact: bool,
     fault: bool,
     contact_begins: Arc<str>,
@@ -35,8 +35,8 @@ impl EventTracker {
         EventTracker {
             // Every scripted label, contact, two transitions, a fault, a divergence.
             list: Vec::with_capacity(script_events + 5),
-            pain: 1,
-            thermal: 1,
+            pain: PainClass::I,
+            thermal: ThermalClass::Normal,
             in_contact: false,
             fault: false,
             contact_begins: Arc::from("tissue contact begins"),
@@ -70,24 +70,18 @@ impl EventTracker {
             self.push(k, t, note);
             self.in_contact = in_contact;
         }
-        let (pain, thermal) = (out.pain.as_number(), out.thermal.as_number());
-        for (channel, now) in [(Channel::Mechanical, pain), (Channel::Thermal, thermal)] {
-            let prev = match channel {
-                Channel::Mechanical => &mut self.pain,
-                Channel::Thermal => &mut self.thermal,
+        if out.pain != self.pain {
+            let from = std::mem::replace(&mut self.pain, out.pain);
+            let change = ClassChange::Mechanical { from, to: out.pain };
+            self.push(k, t, EventKind::Transition(change));
+        }
+        if out.thermal != self.thermal {
+            let from = std::mem::replace(&mut self.thermal, out.thermal);
+            let change = ClassChange::Thermal {
+                from,
+                to: out.thermal,
             };
-            if now != *prev {
-                let from = std::mem::replace(prev, now);
-                self.push(
-                    k,
-                    t,
-                    EventKind::Transition {
-                        channel,
-                        from,
-                        to: now,
-                    },
-                );
-            }
+            self.push(k, t, EventKind::Transition(change));
         }
         // An input fault puts the aRNS in its safe state (latched class IV, passive torque);
         // log the first step of each faulty stretch.
