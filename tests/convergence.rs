@@ -78,12 +78,7 @@ fn check(name: &str) -> Vec<String> {
     let dt = sa.timestep_s;
     let (sb, b) = run_at(name, Some(dt / 2.0));
     let mut bad = Vec::new();
-    let seq = |s: &Summary| -> Vec<_> {
-        s.transitions
-            .iter()
-            .map(|t| t.change)
-            .collect()
-    };
+    let seq = |s: &Summary| -> Vec<_> { s.transitions.iter().map(|t| t.change).collect() };
     if seq(&sa) != seq(&sb) {
         bad.push(format!(
             "{name}: classes {:?} at T_s, {:?} at T_s/2",

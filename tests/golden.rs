@@ -60,11 +60,7 @@ fn every_embedded_scenario_matches_its_golden_transitions() {
         };
         let golden: Golden =
             serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let seq = |v: &[Transition]| {
-            v.iter()
-                .map(|t| t.change)
-                .collect::<Vec<_>>()
-        };
+        let seq = |v: &[Transition]| v.iter().map(|t| t.change).collect::<Vec<_>>();
         if seq(&golden.transitions) != seq(&summary.transitions) {
             failures.push(format!(
                 "{name}: transition sequence changed\n  golden: {:?}\n  now:    {:?}",

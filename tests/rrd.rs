@@ -74,9 +74,7 @@ fn hot_cup_rrd_matches_its_csv_and_summary() {
     let expected: Vec<String> = summary
         .transitions
         .iter()
-        .map(|t| {
-            rerun::event_text_and_level(&EventKind::Transition(t.change)).0
-        })
+        .map(|t| rerun::event_text_and_level(&EventKind::Transition(t.change)).0)
         .collect();
     let logged: Vec<&String> = texts.iter().filter(|t| t.contains(" pain ")).collect();
     assert_eq!(logged.len(), expected.len(), "{texts:?}");

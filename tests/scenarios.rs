@@ -61,7 +61,15 @@ fn finger_press_visits_light_moderate_severe_and_latches_severe() {
     let back_to_one = s
         .transitions
         .iter()
-        .filter(|t| matches!(t.change, ClassChange::Mechanical { to: PainClass::I, .. }))
+        .filter(|t| {
+            matches!(
+                t.change,
+                ClassChange::Mechanical {
+                    to: PainClass::I,
+                    ..
+                }
+            )
+        })
         .count();
     assert_eq!(back_to_one, 2);
     assert_eq!(s.final_pain_class, PainClass::IV);
@@ -103,7 +111,15 @@ fn finger_press_retracts_in_ii_and_iii_and_is_passive_in_iv() {
     let t_iv = s
         .transitions
         .iter()
-        .find(|t| matches!(t.change, ClassChange::Mechanical { to: PainClass::IV, .. }))
+        .find(|t| {
+            matches!(
+                t.change,
+                ClassChange::Mechanical {
+                    to: PainClass::IV,
+                    ..
+                }
+            )
+        })
         .expect("IV")
         .t;
     for r in rows.iter().filter(|r| r[pain] == 1.0 && r[t] < t_iv) {
@@ -148,7 +164,9 @@ fn hot_cup_fires_thermal_class_once_and_retracts_five_degrees_per_joint() {
     // 4 s hold after T_AC falls back below H before recovery.
     assert!(thermal[1].t - thermal[0].t >= 4.0, "{:?}", thermal);
     assert!(
-        s.transitions.iter().all(|t| t.channel() == Channel::Thermal),
+        s.transitions
+            .iter()
+            .all(|t| t.channel() == Channel::Thermal),
         "a light touch causes no mechanical pain"
     );
     for j in 0..7 {

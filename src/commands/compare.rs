@@ -142,7 +142,11 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
                 .ok()
                 .filter(|c| f64::from(c.as_number()) == class)
                 .with_context(|| {
-                    format!("{}: line {}: pain_class {class} is not 1..=4", path.display(), li + 2)
+                    format!(
+                        "{}: line {}: pain_class {class} is not 1..=4",
+                        path.display(),
+                        li + 2
+                    )
                 })?,
         );
         tr.q.push(cq.iter().map(|&c| num(c)).collect::<Result<_, _>>()?);

@@ -247,7 +247,12 @@ fn check_against_hand(rows: &[Row], samples: &[(f64, f64, f64)], cfg: &ArnsConfi
             row.xi,
             e[4]
         );
-        assert_eq!(f64::from(row.pain_class.as_number()), e[5], "{}: pain class", ctx());
+        assert_eq!(
+            f64::from(row.pain_class.as_number()),
+            e[5],
+            "{}: pain class",
+            ctx()
+        );
     }
 }
 
@@ -401,8 +406,14 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
 
     let first = |pred: &dyn Fn(&Row) -> bool| rows.iter().position(pred).expect("found");
     // Rises exactly where p crosses s1 = 5 and s2 = 30 (defaults); 3 mm (δ* = 4 mm, p ≈ 51) stays below s3 = 120.
-    assert_eq!(first(&|r| r.pain_class >= PainClass::II), first(&|r| r.p_sigma >= 5.0));
-    assert_eq!(first(&|r| r.pain_class >= PainClass::III), first(&|r| r.p_sigma >= 30.0));
+    assert_eq!(
+        first(&|r| r.pain_class >= PainClass::II),
+        first(&|r| r.p_sigma >= 5.0)
+    );
+    assert_eq!(
+        first(&|r| r.pain_class >= PainClass::III),
+        first(&|r| r.p_sigma >= 30.0)
+    );
     assert!(rows.iter().all(|r| r.pain_class <= PainClass::III));
     let s_zero = |r: &Row| r.p_sigma == 0.0 && r.r_delta == 0.0 && r.r_v == 0.0 && r.xi == 0.0;
     let rise = first(&|r| r.pain_class >= PainClass::II);
@@ -460,7 +471,9 @@ fn hot_touch_gives_thermal_class_2_and_back_to_1_after_the_4_s_hold() {
             .iter()
             .position(|&v| v <= 1920.0)
             .expect("cools");
-    assert!(rows[..hot_from].iter().all(|r| r.thermal_class == ThermalClass::Normal));
+    assert!(rows[..hot_from]
+        .iter()
+        .all(|r| r.thermal_class == ThermalClass::Normal));
     // Hot from the first sample above H = 1920; the 4 s hold counts samples at or below H:
     // the 400th such sample (cool_from + 399) is the first back to normal.
     for (k, r) in rows.iter().enumerate() {
@@ -473,7 +486,8 @@ fn hot_touch_gives_thermal_class_2_and_back_to_1_after_the_4_s_hold() {
             r.thermal_class.as_number(),
             expect,
             "row {k}, t = {} s, T_AC = {}",
-            r.t_s, tac[k]
+            r.t_s,
+            tac[k]
         );
     }
     assert!(

@@ -39,11 +39,24 @@ fn classes_read_as_numerals_and_words_and_serialize_as_their_numbers() {
     // Traces and summaries store numbers.
     assert_eq!(serde_json::to_string(&PainClass::III).unwrap(), "3");
     assert_eq!(serde_json::to_string(&ThermalClass::Hot).unwrap(), "2");
-    assert_eq!(serde_json::from_str::<PainClass>("4").unwrap(), PainClass::IV);
-    let e = serde_json::from_str::<PainClass>("5").unwrap_err().to_string();
-    assert!(e.contains("5 is not a pain class number (expected 1..=4)"), "{e}");
-    let e = serde_json::from_str::<ThermalClass>("0").unwrap_err().to_string();
-    assert!(e.contains("0 is not a thermal class number (expected 1..=2)"), "{e}");
+    assert_eq!(
+        serde_json::from_str::<PainClass>("4").unwrap(),
+        PainClass::IV
+    );
+    let e = serde_json::from_str::<PainClass>("5")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("5 is not a pain class number (expected 1..=4)"),
+        "{e}"
+    );
+    let e = serde_json::from_str::<ThermalClass>("0")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("0 is not a thermal class number (expected 1..=2)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -53,7 +66,10 @@ fn channel_json_and_display_names_agree_for_every_channel() {
     assert_eq!(names, ["p", "r", "r_v", "xi"], "Eq. (14) order");
     for (i, &c) in Channel::ALL.iter().enumerate() {
         assert_eq!(c.index(), i);
-        assert_eq!(serde_json::to_string(&c).unwrap(), format!("\"{}\"", c.name()));
+        assert_eq!(
+            serde_json::to_string(&c).unwrap(),
+            format!("\"{}\"", c.name())
+        );
         assert_eq!(c.to_string(), c.name());
         let back: Channel = serde_json::from_str(&format!("\"{c}\"")).unwrap();
         assert_eq!(back, c);

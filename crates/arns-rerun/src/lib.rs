@@ -19,7 +19,7 @@
 //! | `signals/torque/{tau_ff,tau}` | `Scalars`, one instance per joint | every step |
 //! | `signals/safety/saturated` | `Scalars` | every step |
 //! | `signals/pain/class`, `signals/pain/thermal_class` | `Scalars` (1..=4, 1..=2) | every step |
-//! | `pain/mechanical`, `pain/thermal` | `StateChange` ("I".."IV") + static `StateConfiguration` | on change |
+//! | `pain/mechanical`, `pain/thermal` | `StateChange` ("I".."IV"; "normal", "hot") + static `StateConfiguration` | on change |
 //! | `events` | `TextLog` (transitions "mechanical pain II → III", notes, warnings) | per event |
 //! | `__properties/arns` | scenario name and resolved JSON, versions, time step, joints | static |
 //! | `__properties/run` | `complete: bool` (false until [`Recorder::finish`]`(true)`) | static |
@@ -44,7 +44,9 @@ use ::rerun::{
     ViewCoordinates,
 };
 
-use harness::record::{ClassChange, Event, EventKind, PainClass, Recorder, StepRecord};
+use harness::record::{
+    ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass,
+};
 
 mod from_model;
 mod groups;
@@ -331,7 +333,7 @@ impl RerunRecorder {
             }
         }
         self.lanes[0].push(step, t, rec.pain_class.into());
-        self.lanes[1].push(step, t, thermal_lane_state(rec.thermal_class));
+        self.lanes[1].push(step, t, rec.thermal_class.into());
 
         // A pose when simulated time reaches the next 1/rate boundary (not every step).
         const EPS: f64 = 1e-9;
@@ -523,14 +525,10 @@ impl RerunRecorder {
     }
 }
 
-/// The thermal lane's state name: the numeral of the class number (I = normal, II = hot).
-fn thermal_lane_state(c: harness::record::ThermalClass) -> &'static str {
-    ["I", "II"][c.as_number() as usize - 1]
-}
-
 /// The text and level of an event's log line.
 ///
-/// Transitions read "mechanical pain II → III" / "thermal pain I → II", at level INFO when the
+/// Transitions read "mechanical pain II → III" / "thermal pain normal → hot" (the classes'
+/// own names, as the CLI prints them), at level INFO when the
 /// class falls or reaches at most II, WARN for III, ERROR for IV.
 pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
     use ::rerun::TextLogLevel;
@@ -547,15 +545,7 @@ pub fn event_text_and_level(kind: &EventKind) -> (String, &'static str) {
                 | ClassChange::Thermal { .. } => TextLogLevel::WARN,
                 ClassChange::Mechanical { .. } => TextLogLevel::INFO,
             };
-            let text = match change {
-                ClassChange::Mechanical { .. } => format!("mechanical pain {change}"),
-                ClassChange::Thermal { from, to } => format!(
-                    "thermal pain {} → {}",
-                    thermal_lane_state(*from),
-                    thermal_lane_state(*to)
-                ),
-            };
-            (text, level)
+            (format!("{} pain {change}", change.channel()), level)
         }
         EventKind::Note(s) => (s.to_string(), TextLogLevel::INFO),
         EventKind::Warning(s) => (s.clone(), TextLogLevel::WARN),

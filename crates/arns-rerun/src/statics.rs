@@ -3,20 +3,30 @@
 
 use super::*;
 
+/// The names of every class of a channel, in order (the states of its lane).
+fn class_names<C>() -> Vec<&'static str>
+where
+    C: strum::VariantArray + Copy + Into<&'static str>,
+{
+    C::VARIANTS.iter().map(|&c| c.into()).collect()
+}
+
 pub(crate) fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
     // Green → yellow → orange → red.
+    let pain = class_names::<PainClass>();
     stream.log_static(
         ENTITY_PAIN_LANE,
         &StateConfiguration::new()
-            .with_values(["I", "II", "III", "IV"])
-            .with_labels(["I", "II", "III", "IV"])
+            .with_values(pain.clone())
+            .with_labels(pain)
             .with_colors([0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF]),
     )?;
+    let thermal = class_names::<ThermalClass>();
     stream.log_static(
         ENTITY_THERMAL_LANE,
         &StateConfiguration::new()
-            .with_values(["I", "II"])
-            .with_labels(["I", "II"])
+            .with_values(thermal.clone())
+            .with_labels(thermal)
             .with_colors([0x59A14FFFu32, 0xE15759FF]),
     )?;
     Ok(())

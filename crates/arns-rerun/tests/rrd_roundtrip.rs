@@ -338,7 +338,7 @@ fn complete_run_reads_back_with_every_entity_sample_event_and_property() {
     );
     assert_eq!(
         rrd.states(rr::ENTITY_THERMAL_LANE),
-        lanes(&[(0, "I"), (1800, "II")])
+        lanes(&[(0, "normal"), (1800, "hot")])
     );
 
     assert_poses_at_60_hz(&rrd);
@@ -394,7 +394,10 @@ fn run_finished_incomplete_is_readable_and_marked_incomplete() {
     assert_eq!(classes.len(), steps as usize);
     assert_eq!(
         classes.last(),
-        Some(&(steps as i64 - 1, f64::from(pain_class(steps - 1).as_number())))
+        Some(&(
+            steps as i64 - 1,
+            f64::from(pain_class(steps - 1).as_number())
+        ))
     );
     assert_eq!(
         readback::read_event_texts(&path).unwrap(),

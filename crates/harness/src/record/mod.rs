@@ -85,8 +85,14 @@ pub enum Channel {
 /// A class transition of one channel, typed by the channel's classes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ClassChange {
-    Mechanical { from: PainClass, to: PainClass },
-    Thermal { from: ThermalClass, to: ThermalClass },
+    Mechanical {
+        from: PainClass,
+        to: PainClass,
+    },
+    Thermal {
+        from: ThermalClass,
+        to: ThermalClass,
+    },
 }
 
 impl ClassChange {

@@ -3,7 +3,9 @@
 
 use serde::Serialize;
 
-use super::{Channel, ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass};
+use super::{
+    Channel, ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass,
+};
 use crate::scenario::Scenario;
 use crate::simulation::Status;
 
@@ -141,7 +143,9 @@ impl Recorder for SummaryRecorder {
 
     fn record_event(&mut self, ev: &Event) -> std::io::Result<()> {
         if let EventKind::Transition(change) = ev.kind {
-            self.summary.transitions.push(Transition { t: ev.t_s, change });
+            self.summary
+                .transitions
+                .push(Transition { t: ev.t_s, change });
         }
         Ok(())
     }
@@ -174,7 +178,9 @@ mod tests {
         assert!(hot.change.rises());
         // A thermal class 3 does not exist; a pain class 3 does.
         let bad = r#"{"t":1.0,"channel":"thermal","from":2,"to":3}"#;
-        let e = serde_json::from_str::<Transition>(bad).unwrap_err().to_string();
+        let e = serde_json::from_str::<Transition>(bad)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("3 is not a thermal class number"), "{e}");
     }
 }
