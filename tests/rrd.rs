@@ -10,7 +10,8 @@ use harness::record::EventKind;
 
 #[test]
 fn hot_cup_rrd_matches_its_csv_and_summary() {
-    let dir = common::scratch("rrd");
+    let dir_guard = common::scratch("rrd");
+    let dir = dir_guard.path().to_path_buf();
     let (rrd_path, csv_path) = (dir.join("hot-cup.rrd"), dir.join("hot-cup.csv"));
     let prep = Prepared::new(&common::CATALOG, common::load("hot-cup")).expect("prepare");
     let meta = RecordingMeta {
@@ -50,14 +51,9 @@ fn hot_cup_rrd_matches_its_csv_and_summary() {
     assert_eq!(contents.complete(), Some(true));
 
     // One pain sample per control step, equal to the CSV's column, in order.
-    let csv_text = std::fs::read_to_string(&csv_path).unwrap();
-    let header: Vec<&str> = csv_text.lines().next().unwrap().split(',').collect();
-    let col = header.iter().position(|h| *h == "pain_class").unwrap();
-    let csv_pain: Vec<f64> = csv_text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
-        .collect();
+    let (header, rows) = common::read_csv_f64(&csv_path);
+    let col = header.iter().position(|h| h == "pain_class").unwrap();
+    let csv_pain: Vec<f64> = rows.iter().map(|r| r[col]).collect();
     let rrd_pain = readback::read_pain_classes(&rrd_path).unwrap();
     assert_eq!(rrd_pain.len() as u64, summary.steps);
     assert_eq!(rrd_pain.len(), csv_pain.len());
@@ -82,5 +78,4 @@ fn hot_cup_rrd_matches_its_csv_and_summary() {
         assert_eq!(*l, e);
     }
     assert!(!expected.is_empty());
-    let _ = std::fs::remove_dir_all(&dir);
 }

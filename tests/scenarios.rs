@@ -30,13 +30,13 @@ fn episode_peaks(transitions: &[Transition], channel: Channel) -> Vec<u8> {
 
 /// Run a scenario writing a CSV; return the summary and the parsed rows (header → column).
 fn run_with_csv(name: &str) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
-    let dir = common::scratch(name);
+    let dir_guard = common::scratch(name);
+    let dir = dir_guard.path().to_path_buf();
     let path = dir.join("trace.csv");
     let loaded = common::load(name);
     let mut csv = CsvRecorder::create(&path, loaded.scenario.robot.joints.len()).expect("csv");
     let summary = common::run_loaded(loaded, &mut [&mut csv]);
     let (header, rows) = common::read_csv_f64(&path);
-    let _ = std::fs::remove_dir_all(&dir);
     (summary, header, rows)
 }
 
@@ -347,12 +347,12 @@ fn fig5_gives_a_single_contact_then_a_repetitive_decaying_impact() {
 #[test]
 fn two_runs_give_byte_identical_csv_and_summary() {
     let run = || {
-        let dir = common::scratch("det");
+        let dir_guard = common::scratch("det");
+        let dir = dir_guard.path().to_path_buf();
         let path = dir.join("t.csv");
         let mut csv = CsvRecorder::create(&path, 7).expect("csv");
         let s = common::run_loaded(common::load("finger-taps"), &mut [&mut csv]);
         let bytes = std::fs::read(&path).expect("csv");
-        let _ = std::fs::remove_dir_all(&dir);
         (bytes, serde_json::to_string(&s).expect("json"))
     };
     let (a, sa) = run();

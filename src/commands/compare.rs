@@ -13,6 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
+use arns_io::csv_file::NumberTable;
 use harness::baseline::{BaselineConfig, Reaction};
 use harness::catalog::Loaded;
 use harness::prepare::Prepared;
@@ -92,68 +93,43 @@ struct Trace {
 }
 
 fn read_trace(path: &Path) -> anyhow::Result<Trace> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .with_context(|| format!("{}: empty", path.display()))?
-        .split(',')
-        .collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .with_context(|| format!("{}: no column {name}", path.display()))
-    };
+    let table = NumberTable::read(path)?;
+    let col = |name: &str| table.column(name);
     let (ct, cd, cf, cp) = (
         col("t")?,
         col("depth_m")?,
         col("force_n")?,
         col("pain_class")?,
     );
-    let n = header.iter().filter(|h| h.starts_with("q_")).count();
+    let n = table.header.iter().filter(|h| h.starts_with("q_")).count();
     let cq: Vec<usize> = (1..=n)
         .map(|i| col(&format!("q_{i}")))
         .collect::<Result<_, _>>()?;
     let cqd: Vec<usize> = (1..=n)
         .map(|i| col(&format!("qd_{i}")))
         .collect::<Result<_, _>>()?;
-    let mut tr = Trace {
-        t: Vec::new(),
-        depth: Vec::new(),
-        force: Vec::new(),
-        pain: Vec::new(),
-        q: Vec::new(),
-        qd: Vec::new(),
-    };
-    for (li, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |c: usize| -> anyhow::Result<f64> {
-            f.get(c)
-                .and_then(|s| s.parse::<f64>().ok())
-                .with_context(|| format!("{}: line {}: bad value", path.display(), li + 2))
-        };
-        tr.t.push(num(ct)?);
-        tr.depth.push(num(cd)?);
-        tr.force.push(num(cf)?);
-        let class = num(cp)?;
-        tr.pain.push(
-            PainClass::try_from(class as u8)
-                .ok()
-                .filter(|c| f64::from(c.as_number()) == class)
-                .with_context(|| {
-                    format!(
-                        "{}: line {}: pain_class {class} is not 1..=4",
-                        path.display(),
-                        li + 2
-                    )
-                })?,
-        );
-        tr.q.push(cq.iter().map(|&c| num(c)).collect::<Result<_, _>>()?);
-        tr.qd
-            .push(cqd.iter().map(|&c| num(c)).collect::<Result<_, _>>()?);
+    let pick = |r: &[f64], cols: &[usize]| cols.iter().map(|&c| r[c]).collect::<Vec<f64>>();
+    let mut pain = Vec::with_capacity(table.rows.len());
+    for (i, r) in table.rows.iter().enumerate() {
+        let class = r[cp];
+        let typed =
+            PainClass::from_number(class as u8).filter(|c| f64::from(c.as_number()) == class);
+        pain.push(typed.with_context(|| {
+            format!(
+                "{}: line {}: pain_class {class} is not 1..=4",
+                path.display(),
+                i + 2
+            )
+        })?);
     }
-    Ok(tr)
+    Ok(Trace {
+        t: table.rows.iter().map(|r| r[ct]).collect(),
+        depth: table.rows.iter().map(|r| r[cd]).collect(),
+        force: table.rows.iter().map(|r| r[cf]).collect(),
+        pain,
+        q: table.rows.iter().map(|r| pick(r, &cq)).collect(),
+        qd: table.rows.iter().map(|r| pick(r, &cqd)).collect(),
+    })
 }
 
 impl Metrics {

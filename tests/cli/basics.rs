@@ -40,7 +40,8 @@ fn list_shows_every_embedded_scenario_with_a_description() {
 
 #[test]
 fn show_prints_json_that_validates_and_runs_from_a_file() {
-    let dir = common::scratch("show");
+    let dir_guard = common::scratch("show");
+    let dir = dir_guard.path().to_path_buf();
     let o = run(&["show", "cup-25c"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
@@ -80,12 +81,12 @@ fn show_prints_json_that_validates_and_runs_from_a_file() {
         .unwrap()
         .starts_with("t,depth_m,stress_pa,force_n,"));
     assert!(!dir.join("t.csv.partial").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn run_prints_transitions_and_writes_summary_matching_the_schema() {
-    let dir = common::scratch("runsum");
+    let dir_guard = common::scratch("runsum");
+    let dir = dir_guard.path().to_path_buf();
     let o = run(
         &["run", "paper-fig5", "--no-rrd", "--summary", "s.json"],
         &dir,
@@ -103,7 +104,6 @@ fn run_prints_transitions_and_writes_summary_matching_the_schema() {
     assert_eq!(t0["channel"], "mechanical");
     assert_eq!((t0["from"].as_u64(), t0["to"].as_u64()), (Some(1), Some(2)));
     assert!(s["peak"]["depth_m"].as_f64().unwrap() > 1e-3);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Write a variant of an embedded scenario with one JSON edit, return its path.
@@ -125,7 +125,8 @@ fn variant(dir: &Path, file: &str, edit: impl FnOnce(&mut serde_json::Value)) ->
 
 #[test]
 fn bad_scenario_files_exit_2_naming_file_and_field() {
-    let dir = common::scratch("bad");
+    let dir_guard = common::scratch("bad");
+    let dir = dir_guard.path().to_path_buf();
     let cases: Vec<(String, Vec<&str>)> = vec![
         (
             variant(&dir, "unknown.json", |v| {
@@ -201,12 +202,12 @@ fn bad_scenario_files_exit_2_naming_file_and_field() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn unwritable_output_is_detected_before_the_simulation() {
-    let dir = common::scratch("unwritable");
+    let dir_guard = common::scratch("unwritable");
+    let dir = dir_guard.path().to_path_buf();
     let o = run(
         &[
             "run",
@@ -227,7 +228,6 @@ fn unwritable_output_is_detected_before_the_simulation() {
         !stdout(&o).contains("steps of"),
         "must fail before simulating"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -73,13 +73,14 @@ fn recompute(csv: &Csv) -> (f64, f64, f64, Option<f64>) {
 
 fn close(a: f64, b: f64, what: &str) {
     assert!(
-        (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs())),
+        approx::relative_eq!(a, b, epsilon = 1e-9, max_relative = 1e-9),
         "{what}: {a} vs {b}"
     );
 }
 
 fn compare_scenario(name: &str) {
-    let dir = common::scratch(&format!("compare-{name}"));
+    let dir_guard = common::scratch(&format!("compare-{name}"));
+    let dir = dir_guard.path().to_path_buf();
     let out = dir.join("out");
     let o = common::arns()
         .args(["compare", name, "--out"])
@@ -331,7 +332,8 @@ fn write_with_controller(dir: &Path, name: &str, controller: Value) -> std::path
 
 #[test]
 fn bad_baseline_config_exits_2_naming_the_json_path() {
-    let dir = common::scratch("compare-bad");
+    let dir_guard = common::scratch("compare-bad");
+    let dir = dir_guard.path().to_path_buf();
     let cases = [
         (
             serde_json::json!({"baseline": {"force_threshold_n": -1.0}}),

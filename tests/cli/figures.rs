@@ -22,7 +22,8 @@ fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
 
 #[test]
 fn figures_writes_five_pngs() {
-    let dir = scratch("figures");
+    let dir_guard = scratch("figures");
+    let dir = dir_guard.path().to_path_buf();
     // A directory that does not exist yet but whose parent does is created.
     let out_dir = dir.join("out");
     let out = arns()
@@ -55,12 +56,12 @@ fn figures_writes_five_pngs() {
     let mut want: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
     want.sort();
     assert_eq!(names, want);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn figures_bad_out_is_exit_2_before_running() {
-    let dir = scratch("figures-bad-out");
+    let dir_guard = scratch("figures-bad-out");
+    let dir = dir_guard.path().to_path_buf();
     let bad = dir.join("no-such-parent").join("figs");
     let start = std::time::Instant::now();
     let out = arns()
@@ -89,5 +90,4 @@ fn figures_bad_out_is_exit_2_before_running() {
         .output()
         .expect("spawn arns");
     assert_eq!(out.status.code(), Some(2), "{out:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -780,7 +780,8 @@ fn write_or_check_doc(rows: &[String]) -> Option<String> {
 
 #[test]
 fn bad_input_cases_exit_2_and_generate_docs() {
-    let root = common::scratch("reliability-bad");
+    let root_guard = common::scratch("reliability-bad");
+    let root = root_guard.path().to_path_buf();
     let cases = cases();
     assert!(cases.len() >= 30, "{} cases", cases.len());
     let mut rows = Vec::new();
@@ -843,7 +844,6 @@ fn bad_input_cases_exit_2_and_generate_docs() {
     if let Some(f) = write_or_check_doc(&rows) {
         failures.push(f);
     }
-    let _ = std::fs::remove_dir_all(&root);
     assert!(
         failures.is_empty(),
         "{} of {} cases failed:\n{}",
@@ -882,9 +882,15 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
         "{} does not end with a newline",
         path.display()
     );
-    let rows: Vec<Vec<String>> = text
-        .lines()
-        .map(|l| l.split(',').map(str::to_owned).collect())
+    let rows: Vec<Vec<String>> = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes())
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            r.iter().map(str::to_owned).collect()
+        })
         .collect();
     let width = rows[0].len();
     for (i, r) in rows.iter().enumerate() {
@@ -927,7 +933,8 @@ fn assert_incomplete_traces(dir: &Path, summary: &Value) {
 
 #[test]
 fn mujoco_error_at_step_time_fails_cleanly_with_traces_kept() {
-    let dir = common::scratch("reliability-mjerror");
+    let dir_guard = common::scratch("reliability-mjerror");
+    let dir = dir_guard.path().to_path_buf();
     let (o, summary) = run_with_traces(&data_dir().join("stack_overflow.json"), &dir);
     assert_eq!(o.status.code(), Some(1), "{}\n{}", stdout(&o), stderr(&o));
     assert!(stderr(&o).contains("Stack overflow"), "{}", stderr(&o));
@@ -943,7 +950,6 @@ fn mujoco_error_at_step_time_fails_cleanly_with_traces_kept() {
         "it ran until the boxes landed"
     );
     assert_incomplete_traces(&dir, &summary);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -952,7 +958,8 @@ fn divergence_stops_with_exit_1_and_counts_mujoco_warnings() {
         ("diverge.json", "mjWARN_BADQACC", "BadQacc"),
         ("bad_ctrl.json", "mjWARN_BADCTRL", "BadCtrl"),
     ] {
-        let dir = common::scratch(&format!("reliability-{file}"));
+        let dir_guard = common::scratch(&format!("reliability-{file}"));
+        let dir = dir_guard.path().to_path_buf();
         let (o, summary) = run_with_traces(&data_dir().join(file), &dir);
         let out = stdout(&o);
         assert_eq!(o.status.code(), Some(1), "{file}: {out}\n{}", stderr(&o));
@@ -984,7 +991,6 @@ fn divergence_stops_with_exit_1_and_counts_mujoco_warnings() {
             "{file}: stopped early, trace up to there: {steps}"
         );
         assert_incomplete_traces(&dir, &summary);
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 
@@ -993,7 +999,8 @@ fn divergence_stops_with_exit_1_and_counts_mujoco_warnings() {
 // ---------------------------------------------------------------------------------------
 
 fn interrupted_by(signal: &str, code: i32) {
-    let dir = common::scratch(&format!("reliability-sig{signal}"));
+    let dir_guard = common::scratch(&format!("reliability-sig{signal}"));
+    let dir = dir_guard.path().to_path_buf();
     let mut v = press();
     v["duration_s"] = 1e5.into();
     std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
@@ -1055,14 +1062,14 @@ fn interrupted_by(signal: &str, code: i32) {
     assert_eq!(rows.len() as u64 - 1, summary["steps"].as_u64().unwrap());
     let rrd = arns_rerun::readback::open(&dir.join("x.rrd")).expect("readable .rrd");
     assert_eq!(rrd.complete(), Some(false));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `arns compare` interrupted during its first (aRNS) run: exit 130, that run's CSV kept as
 /// `.incomplete`, the baseline not started, no report written.
 #[test]
 fn sigint_stops_compare_with_exit_130_and_no_report() {
-    let dir = common::scratch("reliability-compare-sigint");
+    let dir_guard = common::scratch("reliability-compare-sigint");
+    let dir = dir_guard.path().to_path_buf();
     let mut v = press();
     v["duration_s"] = 1e5.into();
     std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
@@ -1103,7 +1110,6 @@ fn sigint_stops_compare_with_exit_130_and_no_report() {
         BTreeSet::from(["arns.csv.incomplete".to_owned()]),
         "only the interrupted trace is left"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1137,7 +1143,8 @@ fn read_only_output_directory_is_bad_input() {
         return;
     }
     use std::os::unix::fs::PermissionsExt;
-    let dir = common::scratch("reliability-ro");
+    let dir_guard = common::scratch("reliability-ro");
+    let dir = dir_guard.path().to_path_buf();
     let ro = dir.join("ro");
     std::fs::create_dir(&ro).unwrap();
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
@@ -1162,7 +1169,6 @@ fn read_only_output_directory_is_bad_input() {
         assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0);
     }
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1171,7 +1177,8 @@ fn read_only_output_directory_is_bad_input() {
 
 #[test]
 fn tiny_torque_limit_saturates_and_is_respected() {
-    let dir = common::scratch("reliability-sat");
+    let dir_guard = common::scratch("reliability-sat");
+    let dir = dir_guard.path().to_path_buf();
     let mut v = press();
     v["duration_s"] = 2.0.into();
     v["arns"]["control"]["torque_limit_nm"] = 1.0.into();
@@ -1207,7 +1214,6 @@ fn tiny_torque_limit_saturates_and_is_respected() {
             assert!(tau.abs() <= 1.0, "tau_{i} = {tau} beyond the 1 N·m limit");
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// After class IV in finger-press the law is τ = τ_G − D q̇ (passive: (τ − τ_G)·q̇ =
@@ -1215,7 +1221,8 @@ fn tiny_torque_limit_saturates_and_is_respected() {
 /// class-IV row (K_d = 0, τ_ff = 0); tests/fuzz.rs checks (τ − τ_G)·q̇ ≤ 0 itself.
 #[test]
 fn class_iv_in_finger_press_has_no_stiffness_and_no_feed_forward() {
-    let dir = common::scratch("reliability-iv");
+    let dir_guard = common::scratch("reliability-iv");
+    let dir = dir_guard.path().to_path_buf();
     let o = common::arns()
         .args(["run", "finger-press", "--no-rrd", "--csv", "t.csv"])
         .current_dir(&dir)
@@ -1245,7 +1252,6 @@ fn class_iv_in_finger_press_has_no_stiffness_and_no_feed_forward() {
             assert_eq!(r[ff].parse::<f64>().unwrap(), 0.0, "tauff_{i} in class IV");
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1257,7 +1263,8 @@ fn same_scenario_twice_gives_byte_identical_csv_and_summary() {
     for name in ["paper-fig5", "finger-taps"] {
         let mut outputs = Vec::new();
         for k in 0..2 {
-            let dir = common::scratch(&format!("reliability-det-{name}-{k}"));
+            let dir_guard = common::scratch(&format!("reliability-det-{name}-{k}"));
+            let dir = dir_guard.path().to_path_buf();
             let o = common::arns()
                 .args([
                     "run",
@@ -1277,7 +1284,6 @@ fn same_scenario_twice_gives_byte_identical_csv_and_summary() {
                 std::fs::read(dir.join("s.json")).unwrap(),
                 o.stdout,
             ));
-            let _ = std::fs::remove_dir_all(&dir);
         }
         assert!(
             outputs[0].0 == outputs[1].0,

@@ -68,8 +68,9 @@ fn col(header: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
 
+/// Equal within `rel`, relative to the larger magnitude (absolute below 1).
 fn close(a: f64, b: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * a.abs().max(b.abs()).max(1.0)
+    approx::relative_eq!(a, b, epsilon = rel, max_relative = rel)
 }
 
 // ------------------------------------------------- the paper's equations, by hand
@@ -373,7 +374,8 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
         text.push_str(&format!("{t:?},{d:?}\n"));
         samples.push((t, d, replay::DEFAULT_RADIUS_M));
     }
-    let dir = common::scratch("replay-classes");
+    let dir_guard = common::scratch("replay-classes");
+    let dir = dir_guard.path().to_path_buf();
     let stim = dir.join("press.csv");
     let out = dir.join("trace.csv");
     std::fs::write(&stim, &text).expect("write");
@@ -438,7 +440,6 @@ fn pain_classes_rise_with_depth_and_return_to_i_only_when_s_is_zero() {
         rows.iter().all(|r| r.thermal_class == ThermalClass::Normal),
         "no t_ac column: no thermal stimulus"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -592,7 +593,8 @@ fn run_finger_press_touched_only_by_the_finger(dir: &Path) -> (PathBuf, ArnsConf
 
 #[test]
 fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
-    let dir = common::scratch("replay-roundtrip");
+    let dir_guard = common::scratch("replay-roundtrip");
+    let dir = dir_guard.path().to_path_buf();
     let (run_csv, arns_cfg) = run_finger_press_touched_only_by_the_finger(&dir);
 
     // The stimulus: the run's own t, depth_m, t_ac text, r_c = the finger's 8 mm.
@@ -674,7 +676,6 @@ fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
         "finger-press round trip: {} rows, spike columns identical, pain class differs in {differing} rows (replay returns to I earlier)",
         run_rows.len()
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 // ---------------------------------------------------------------- CLI contract
@@ -683,7 +684,8 @@ const GOOD: &str = "t,depth_m,radius_m,t_ac\n0.0,0.0,0.1,1700\n0.001,0.0001,0.1,
 
 #[test]
 fn bad_rows_exit_2_name_file_line_and_column_and_leave_no_output() {
-    let dir = common::scratch("replay-bad");
+    let dir_guard = common::scratch("replay-bad");
+    let dir = dir_guard.path().to_path_buf();
     // (case, file content, line, column or text the message must name)
     let cases: &[(&str, &str, u64, &str)] = &[
         ("nan", "t,depth_m\n0,0\n0.001,NaN\n", 3, "`depth_m`"),
@@ -782,14 +784,14 @@ fn bad_rows_exit_2_name_file_line_and_column_and_leave_no_output() {
             stderr(&o)
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A bad row deep in a long file: the rows before it were already streamed out, and are
 /// removed again.
 #[test]
 fn a_bad_row_late_in_a_long_file_leaves_no_output() {
-    let dir = common::scratch("replay-bad-late");
+    let dir_guard = common::scratch("replay-bad-late");
+    let dir = dir_guard.path().to_path_buf();
     let mut long = String::from("t,depth_m\n");
     for k in 0..5000 {
         long.push_str(&format!("{:?},0\n", k as f64 * 1e-3));
@@ -811,12 +813,12 @@ fn a_bad_row_late_in_a_long_file_leaves_no_output() {
         stderr(&o)
     );
     assert!(!out.exists() && !arns_io::atomic::with_suffix(&out, ".partial").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn good_file_cli_writes_the_trace_and_dt_check_reports_the_step() {
-    let dir = common::scratch("replay-good");
+    let dir_guard = common::scratch("replay-good");
+    let dir = dir_guard.path().to_path_buf();
     let stim = dir.join("good.csv");
     let out = dir.join("trace.csv");
     std::fs::write(&stim, GOOD.replace('\n', "\r\n")).expect("write"); // CRLF is accepted
@@ -856,7 +858,6 @@ fn good_file_cli_writes_the_trace_and_dt_check_reports_the_step() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("absent.csv"), "{}", stderr(&o));
     assert!(!dir.join("x.csv").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -866,7 +867,9 @@ fn print_config_parses_back_as_the_default_and_configs_are_checked() {
     let cfg: ArnsConfig = serde_json::from_slice(&o.stdout).expect("ArnsConfig JSON");
     assert_eq!(cfg, ArnsConfig::default());
 
-    let dir = common::scratch("replay-config");
+    let dir_guard = common::scratch("replay-config");
+
+    let dir = dir_guard.path().to_path_buf();
     let stim = dir.join("good.csv");
     std::fs::write(&stim, GOOD).expect("write");
     let run_with = |name: &str, json: &str| {
@@ -926,5 +929,4 @@ fn print_config_parses_back_as_the_default_and_configs_are_checked() {
     let fp = common::load("finger-press").scenario.arns;
     let (o, _, _) = run_with("fp.json", &serde_json::to_string(&fp).expect("json"));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let _ = std::fs::remove_dir_all(&dir);
 }

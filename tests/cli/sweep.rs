@@ -41,7 +41,8 @@ fn return_to_class_one(summary: &Value) -> Option<f64> {
 /// both parameters show in the class transitions; 4 s lets the slowest variant recover.
 #[test]
 fn fig7_family_differs_as_the_parameters_imply() {
-    let dir = common::scratch("sweep-fig7");
+    let dir_guard = common::scratch("sweep-fig7");
+    let dir = dir_guard.path().to_path_buf();
     let o = arns(
         &[
             "sweep",
@@ -132,7 +133,8 @@ fn fig7_family_differs_as_the_parameters_imply() {
 /// Shards are disjoint and their union is the whole sweep, byte for byte, whatever --jobs.
 #[test]
 fn shards_together_equal_the_whole_sweep() {
-    let dir = common::scratch("sweep-shards");
+    let dir_guard = common::scratch("sweep-shards");
+    let dir = dir_guard.path().to_path_buf();
     let sets = [
         "--set",
         "arns.control.classes[2].k_q.p=0.01,0.04",
@@ -210,7 +212,8 @@ fn shards_together_equal_the_whole_sweep() {
 /// A diverging variant and one that does not fit its model do not stop the others.
 #[test]
 fn failing_variants_are_marked_and_the_others_run() {
-    let dir = common::scratch("sweep-fail");
+    let dir_guard = common::scratch("sweep-fail");
+    let dir = dir_guard.path().to_path_buf();
     // The rig with a 1 µg robot: the impact's acceleration exceeds MuJoCo's limit (BADQACC).
     let (_, xml) = common::CATALOG
         .models
@@ -277,7 +280,8 @@ fn failing_variants_are_marked_and_the_others_run() {
 
 #[test]
 fn bad_set_and_shard_exit_2_naming_the_problem() {
-    let dir = common::scratch("sweep-bad");
+    let dir_guard = common::scratch("sweep-bad");
+    let dir = dir_guard.path().to_path_buf();
     let cases: &[(&[&str], &[&str])] = &[
         (
             &["--set", "arns.control.klasses[1].k_q.p=0.1"],

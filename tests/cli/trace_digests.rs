@@ -49,7 +49,8 @@ fn every_embedded_scenario_writes_its_committed_trace_and_summary() {
             .unwrap_or_else(|e| panic!("{}: {e}", digests_path.display()));
         serde_json::from_str(&text).expect("digests.json")
     };
-    let dir = common::scratch("trace-digests");
+    let dir_guard = common::scratch("trace-digests");
+    let dir = dir_guard.path().to_path_buf();
     let names = common::CATALOG.scenario_names();
     assert!(
         names.len() >= 9,
@@ -115,6 +116,5 @@ fn every_embedded_scenario_writes_its_committed_trace_and_summary() {
             "digests of scenarios that no longer exist: {extra:?}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -40,12 +40,13 @@ pub fn arns() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_arns"))
 }
 
-/// A fresh scratch directory under the target dir.
-pub fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("arns-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
+/// A fresh scratch directory (`arns-NAME-…` in the system's temp dir), removed when the
+/// guard drops, also when the test fails.
+pub fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("arns-{name}-"))
+        .tempdir()
+        .expect("scratch dir")
 }
 
 /// Run `arns ARGS` in `cwd`, capturing its output.
@@ -69,28 +70,26 @@ pub fn stdout(o: &std::process::Output) -> String {
 
 /// Header and rows of a CSV trace as text cells (panics with the path: tests only).
 pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(str::to_owned)
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut rows: Vec<Vec<String>> = rd
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            r.iter().map(str::to_owned).collect()
+        })
         .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(str::to_owned).collect())
-        .collect();
+    assert!(!rows.is_empty(), "{}: no header", path.display());
+    let header = rows.remove(0);
     (header, rows)
 }
 
 /// Header and rows of a CSV trace of numbers.
 pub fn read_csv_f64(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let (header, rows) = read_csv(path);
-    let rows = rows
-        .iter()
-        .map(|r| r.iter().map(|v| v.parse().expect("number")).collect())
-        .collect();
-    (header, rows)
+    let t = arns_io::csv_file::NumberTable::read(path).unwrap_or_else(|e| panic!("{e}"));
+    (t.header, t.rows)
 }
 
 /// Where two texts first differ: `line N` (1-based), or `length` when one is a prefix of the

@@ -11,8 +11,9 @@ fn tissue() -> Tissue {
     Tissue::new(&TissueConfig::default())
 }
 
+/// Equal to 1e-9 absolute near zero, 1e-9 relative elsewhere.
 fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * (1.0 + b.abs())
+    approx::relative_eq!(a, b, epsilon = 1e-9, max_relative = 1e-9)
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! binding build on it; it depends on `arns-core` alone among this project's crates.
 
 pub mod atomic;
+pub mod csv_file;
 pub mod replay;
 
 /// The message for a JSON syntax error: where, then serde_json's text.

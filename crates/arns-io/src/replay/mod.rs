@@ -40,15 +40,14 @@
 //!
 //! Memory is O(1) in the length of the recording: the input is streamed line by line.
 
-use std::fmt::Write as _;
-use std::io::{BufRead, Write};
 use std::path::Path;
 
 use arns_core::config::PerJoint;
 use arns_core::spiking::Channel;
 use arns_core::{ArnsConfig, Perception};
 
-use crate::atomic::{with_suffix, AtomicFile, PARTIAL};
+use crate::atomic::{with_suffix, PARTIAL};
+use crate::csv_file::CsvFile;
 
 mod reader;
 
@@ -170,11 +169,9 @@ pub struct Row {
 }
 
 impl Row {
-    /// Appends the CSV line (with `\n`) in the output format.
-    pub fn write_csv(&self, line: &mut String) {
-        let _ = writeln!(
-            line,
-            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{}",
+    /// Appends the row in the output format ([`OUTPUT_HEADER`]'s columns).
+    pub fn write_csv(&self, out: &mut CsvFile) -> std::io::Result<()> {
+        for v in [
             self.t_s,
             self.depth_m,
             self.r_delta,
@@ -182,9 +179,12 @@ impl Row {
             self.r_v,
             self.p_sigma,
             self.xi,
-            self.pain_class.as_number(),
-            self.thermal_class.as_number()
-        );
+        ] {
+            out.float(v)?;
+        }
+        out.int(self.pain_class.as_number().into())?;
+        out.int(self.thermal_class.as_number().into())?;
+        out.end_row()
     }
 }
 
@@ -302,7 +302,7 @@ impl Replayer {
 
 /// Replays a stimulus stream, handing each output row to `sink` (in order). Streams: memory
 /// is O(1) in the number of rows.
-pub fn replay<R: BufRead>(
+pub fn replay<R: std::io::Read>(
     reader: &mut StimulusReader<R>,
     cfg: &ArnsConfig,
     mut sink: impl FnMut(&Row) -> Result<(), ReplayError>,
@@ -371,25 +371,24 @@ pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stat
         file: out_name.clone(),
         source,
     };
-    let mut out = AtomicFile::create(output).map_err(|source| ReplayError::Write {
-        file: with_suffix(output, PARTIAL).display().to_string(),
-        source,
-    })?;
-    let mut line = String::with_capacity(256);
-    let written = out
-        .write_all(OUTPUT_HEADER.as_bytes())
-        .and_then(|()| out.write_all(b"\n"))
-        .map_err(write_err)
-        .and_then(|()| {
-            replay(&mut reader, cfg, |row| {
-                line.clear();
-                row.write_csv(&mut line);
-                out.write_all(line.as_bytes()).map_err(write_err)
-            })
-        });
-    let result = written.and_then(|stats| out.commit().map(|_| stats).map_err(write_err));
-    if result.is_err() {
-        let _ = std::fs::remove_file(with_suffix(output, PARTIAL));
+    let mut out =
+        CsvFile::create(output, OUTPUT_HEADER.split(',')).map_err(|source| ReplayError::Write {
+            file: with_suffix(output, PARTIAL).display().to_string(),
+            source,
+        })?;
+    let written = replay(&mut reader, cfg, |row| {
+        row.write_csv(&mut out).map_err(write_err)
+    });
+    match written {
+        Ok(stats) => out.commit().map(|_| stats).map_err(|e| {
+            let _ = std::fs::remove_file(with_suffix(output, PARTIAL));
+            write_err(e)
+        }),
+        Err(e) => {
+            // The reader's or the writer's error is the one reported; removing the partial
+            // file is best effort.
+            let _ = out.discard();
+            Err(e)
+        }
     }
-    result
 }

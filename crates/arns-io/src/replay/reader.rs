@@ -1,8 +1,12 @@
 //! The streaming stimulus reader: the header's columns in any order, every row validated
 //! (values, strictly increasing and uniform t), errors naming the file, line and column.
+//!
+//! Fields are split by the `csv` crate (RFC 4180: quoted fields, CRLF or LF line ends, a
+//! leading UTF-8 BOM); cells are trimmed. A blank line ends the data: one followed by more rows
+//! is an error, since a row lost in the middle of a log must not pass unnoticed.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::Read;
 use std::path::Path;
 
 use super::{
@@ -23,10 +27,12 @@ struct Layout {
 /// Streaming stimulus reader: validates every row (values, monotone and uniform t).
 #[derive(Debug)]
 pub struct StimulusReader<R> {
-    input: R,
+    input: csv::Reader<LineEnded<R>>,
     file: String,
-    buf: String,
+    record: csv::StringRecord,
     line: u64,
+    /// The line a row would start on if no blank line came before it.
+    next_line: u64,
     layout: Layout,
     prev_t: Option<f64>,
     dt_s: Option<f64>,
@@ -35,7 +41,7 @@ pub struct StimulusReader<R> {
     done: bool,
 }
 
-impl StimulusReader<BufReader<File>> {
+impl StimulusReader<File> {
     /// Opens a stimulus file and reads its header.
     pub fn open(path: &Path) -> Result<Self, ReplayError> {
         let file = path.display().to_string();
@@ -43,31 +49,36 @@ impl StimulusReader<BufReader<File>> {
             file: file.clone(),
             source,
         })?;
-        Self::new(BufReader::with_capacity(1 << 16, f), &file)
+        Self::new(f, &file)
     }
 }
 
-impl<R: BufRead> StimulusReader<R> {
+impl<R: Read> StimulusReader<R> {
     /// Reads the header from `input` (`file` names it in messages).
-    pub fn new(mut input: R, file: &str) -> Result<Self, ReplayError> {
-        let mut buf = String::new();
-        let n = input
-            .read_line(&mut buf)
-            .map_err(|e| read_error(file, 1, e))?;
+    pub fn new(input: R, file: &str) -> Result<Self, ReplayError> {
+        let mut input = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .buffer_capacity(1 << 16)
+            .from_reader(LineEnded::new(input));
+        let mut record = csv::StringRecord::new();
         let line_err = |message: String| ReplayError::Line {
             file: file.to_owned(),
             line: 1,
             message,
         };
-        if n == 0 {
+        let found = input
+            .read_record(&mut record)
+            .map_err(|e| read_error(file, 1, e))?;
+        if !found || record.iter().all(str::is_empty) {
             return Err(line_err(
                 "empty file: expected a header naming the columns (t, depth_m, and optionally radius_m, t_ac)"
                     .into(),
             ));
         }
-        let header = buf.trim_end_matches(['\n', '\r']);
-        let header = header.strip_prefix('\u{feff}').unwrap_or(header);
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
+        let header = record.iter().collect::<Vec<_>>().join(",");
+        let names: Vec<String> = record.iter().map(str::to_owned).collect();
         let mut pos: [Option<usize>; 4] = [None; 4];
         for (i, name) in names.iter().enumerate() {
             let Some(c) = INPUT_COLUMNS.iter().position(|c| c == name) else {
@@ -101,11 +112,13 @@ impl<R: BufRead> StimulusReader<R> {
             t_ac: pos[3],
             names,
         };
+        let next_line = input.position().line();
         Ok(Self {
             input,
             file: file.to_owned(),
-            buf,
+            record,
             line: 1,
+            next_line,
             layout,
             prev_t: None,
             dt_s: None,
@@ -150,19 +163,28 @@ impl<R: BufRead> StimulusReader<R> {
             if self.done {
                 return Ok(None);
             }
-            self.buf.clear();
-            let n = self
+            let found = self
                 .input
-                .read_line(&mut self.buf)
-                .map_err(|e| read_error(&self.file, self.line + 1, e))?;
-            if n == 0 {
+                .read_record(&mut self.record)
+                .map_err(|e| read_error(&self.file, self.next_line, e))?;
+            if !found {
                 self.done = true;
                 return Ok(None);
             }
-            self.line += 1;
-            let text = self.buf.trim_end_matches(['\n', '\r']);
-            if text.trim().is_empty() {
-                self.blank_at.get_or_insert(self.line);
+            // The record's position is where reading began: the csv reader skips empty lines
+            // before a row. Every row ends with a line end (`LineEnded`), so its own line is
+            // the one before the reader's position.
+            let start = self.record.position().map_or(self.next_line, |p| p.line());
+            let after = self.input.position().line();
+            let line = after - 1;
+            self.next_line = after;
+            self.line = line;
+            if line > start {
+                self.blank_at.get_or_insert(start);
+            }
+            // A line of spaces is one empty field.
+            if self.record.len() == 1 && self.record[0].is_empty() {
+                self.blank_at.get_or_insert(line);
                 continue;
             }
             if let Some(b) = self.blank_at {
@@ -170,8 +192,7 @@ impl<R: BufRead> StimulusReader<R> {
                     file: self.file.clone(),
                     line: b,
                     message: format!(
-                        "blank line followed by data at line {}: expected one row per line",
-                        self.line
+                        "blank line followed by data at line {line}: expected one row per line"
                     ),
                 });
             }
@@ -212,28 +233,7 @@ impl<R: BufRead> StimulusReader<R> {
     /// the missing or extra column.
     fn cells(&self) -> Result<[&str; 4], ReplayError> {
         let l = &self.layout;
-        let text = self.buf.trim_end_matches(['\n', '\r']);
-        let mut cells: [&str; 4] = [""; 4];
-        let mut count = 0usize;
-        let mut extra: Option<&str> = None;
-        for (i, cell) in text.split(',').enumerate() {
-            count += 1;
-            if i < l.fields {
-                // Map field i to its input column slot.
-                let slot = if i == l.t {
-                    0
-                } else if i == l.depth {
-                    1
-                } else if Some(i) == l.radius {
-                    2
-                } else {
-                    3
-                };
-                cells[slot] = cell.trim();
-            } else if extra.is_none() {
-                extra = Some(cell.trim());
-            }
-        }
+        let count = self.record.len();
         if count != l.fields {
             let message = if count < l.fields {
                 format!(
@@ -248,7 +248,7 @@ impl<R: BufRead> StimulusReader<R> {
                     l.fields,
                     l.names.join(","),
                     l.fields + 1,
-                    extra.unwrap_or(""),
+                    self.record.get(l.fields).unwrap_or(""),
                     l.names[l.fields - 1]
                 )
             };
@@ -257,6 +257,15 @@ impl<R: BufRead> StimulusReader<R> {
                 line: self.line,
                 message,
             });
+        }
+        let mut cells: [&str; 4] = [""; 4];
+        cells[0] = &self.record[l.t];
+        cells[1] = &self.record[l.depth];
+        if let Some(c) = l.radius {
+            cells[2] = &self.record[c];
+        }
+        if let Some(c) = l.t_ac {
+            cells[3] = &self.record[c];
         }
         Ok(cells)
     }
@@ -331,17 +340,62 @@ impl<R: BufRead> StimulusReader<R> {
     }
 }
 
-fn read_error(file: &str, line: u64, e: std::io::Error) -> ReplayError {
-    if e.kind() == std::io::ErrorKind::InvalidData {
-        ReplayError::Line {
+/// The input with a line end after its last byte if it has none, so that the last row ends
+/// like every other and its line number follows from the reader's position.
+#[derive(Debug)]
+struct LineEnded<R> {
+    inner: R,
+    last: Option<u8>,
+    done: bool,
+}
+
+impl<R> LineEnded<R> {
+    fn new(inner: R) -> Self {
+        LineEnded {
+            inner,
+            last: None,
+            done: false,
+        }
+    }
+}
+
+impl<R: Read> Read for LineEnded<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.done || buf.is_empty() {
+            return Ok(0);
+        }
+        let n = self.inner.read(buf)?;
+        if n > 0 {
+            self.last = Some(buf[n - 1]);
+            return Ok(n);
+        }
+        self.done = true;
+        match self.last {
+            Some(b) if b != b'\n' => {
+                buf[0] = b'\n';
+                Ok(1)
+            }
+            _ => Ok(0),
+        }
+    }
+}
+
+fn read_error(file: &str, line: u64, e: csv::Error) -> ReplayError {
+    let message = e.to_string();
+    match e.into_kind() {
+        csv::ErrorKind::Utf8 { pos, .. } => ReplayError::Line {
+            file: file.to_owned(),
+            line: pos.as_ref().map_or(line, csv::Position::line),
+            message: "not valid UTF-8 text, expected a CSV text file".into(),
+        },
+        csv::ErrorKind::Io(source) => ReplayError::Read {
+            file: file.to_owned(),
+            source,
+        },
+        _ => ReplayError::Line {
             file: file.to_owned(),
             line,
-            message: "not valid UTF-8 text, expected a CSV text file".into(),
-        }
-    } else {
-        ReplayError::Read {
-            file: file.to_owned(),
-            source: e,
-        }
+            message,
+        },
     }
 }

@@ -7,38 +7,45 @@
 //! completes; a run that ends early leaves `PATH.incomplete` instead, so a truncated trace
 //! never carries the requested name.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{Event, Recorder, StepRecord};
 pub use arns_io::atomic::with_suffix;
-use arns_io::atomic::AtomicFile;
+use arns_io::csv_file::CsvFile;
+
+/// The columns before the per-joint ones.
+pub const COLUMNS: [&str; 13] = [
+    "t",
+    "depth_m",
+    "stress_pa",
+    "force_n",
+    "t_ac",
+    "p_sigma",
+    "r_delta",
+    "r_eff",
+    "r_v",
+    "xi",
+    "pain_class",
+    "thermal_class",
+    "saturated",
+];
 
 /// Streaming CSV recorder.
 #[derive(Debug)]
 pub struct CsvRecorder {
-    out: Option<AtomicFile>,
+    out: Option<CsvFile>,
     final_path: PathBuf,
-    line: String,
 }
 
 impl CsvRecorder {
     /// Create `PATH.partial` and write the header for `n_joints` joints.
     pub fn create(path: &Path, n_joints: usize) -> std::io::Result<Self> {
-        let mut out = AtomicFile::create(path)?;
-        let mut header = String::from(
-            "t,depth_m,stress_pa,force_n,t_ac,p_sigma,r_delta,r_eff,r_v,xi,pain_class,thermal_class,saturated",
-        );
-        for i in 1..=n_joints {
-            use std::fmt::Write as _;
-            let _ = write!(header, ",q_{i},qd_{i},kd_{i},tauff_{i},tau_{i}");
-        }
-        header.push('\n');
-        out.write_all(header.as_bytes())?;
+        let joints = (1..=n_joints)
+            .flat_map(|i| ["q", "qd", "kd", "tauff", "tau"].map(|c| format!("{c}_{i}")));
+        let header = COLUMNS.iter().map(|c| (*c).to_owned()).chain(joints);
         Ok(Self {
-            out: Some(out),
+            out: Some(CsvFile::create(path, header)?),
             final_path: path.to_path_buf(),
-            line: String::with_capacity(1024),
         })
     }
 
@@ -50,21 +57,16 @@ impl CsvRecorder {
     /// Abandon a recorder whose run never started (e.g. another output could not be
     /// created): closes and removes `PATH.partial`, so nothing is left behind.
     pub fn discard(mut self) -> std::io::Result<()> {
-        self.out.take().map_or(Ok(()), AtomicFile::discard)
+        self.out.take().map_or(Ok(()), CsvFile::discard)
     }
 }
 
 impl Recorder for CsvRecorder {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
-        use std::fmt::Write as _;
         let Some(out) = self.out.as_mut() else {
             return Ok(());
         };
-        let l = &mut self.line;
-        l.clear();
-        let _ = write!(
-            l,
-            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{}",
+        for v in [
             r.t_s,
             r.depth_m,
             r.stress_pa,
@@ -75,19 +77,18 @@ impl Recorder for CsvRecorder {
             r.r_eff,
             r.r_v,
             r.xi,
-            r.pain_class.as_number(),
-            r.thermal_class.as_number(),
-            r.saturated
-        );
-        for i in 0..r.q.len() {
-            let _ = write!(
-                l,
-                ",{:?},{:?},{:?},{:?},{:?}",
-                r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]
-            );
+        ] {
+            out.float(v)?;
         }
-        l.push('\n');
-        out.write_all(l.as_bytes())
+        out.int(r.pain_class.as_number().into())?;
+        out.int(r.thermal_class.as_number().into())?;
+        out.int(r.saturated.into())?;
+        for i in 0..r.q.len() {
+            for v in [r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]] {
+                out.float(v)?;
+            }
+        }
+        out.end_row()
     }
 
     fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
