@@ -52,15 +52,7 @@ fn show_prints_json_that_validates_and_runs_from_a_file() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("ok (7 joints"), "{}", stdout(&o));
     let o = run(
-        &[
-            "run",
-            "my.json",
-            "--no-rrd",
-            "--csv",
-            "t.csv",
-            "--summary",
-            "s.json",
-        ],
+        &[&["run", "my.json"][..], &common::TRACE_AND_SUMMARY].concat(),
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));

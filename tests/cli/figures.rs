@@ -64,11 +64,14 @@ fn figures_bad_out_is_exit_2_before_running() {
     let dir = dir_guard.path().to_path_buf();
     let bad = dir.join("no-such-parent").join("figs");
     let start = std::time::Instant::now();
-    let out = arns()
-        .args(["figures", "--out"])
-        .arg(&bad)
-        .output()
-        .expect("spawn arns");
+    let figures_into = |out: &std::path::Path| {
+        arns()
+            .args(["figures", "--out"])
+            .arg(out)
+            .output()
+            .expect("spawn arns")
+    };
+    let out = figures_into(&bad);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--out"), "stderr: {stderr}");
@@ -84,10 +87,6 @@ fn figures_bad_out_is_exit_2_before_running() {
     // A file where the directory should be is bad input too.
     let file = dir.join("a-file");
     std::fs::write(&file, b"x").expect("write");
-    let out = arns()
-        .args(["figures", "--out"])
-        .arg(&file)
-        .output()
-        .expect("spawn arns");
+    let out = figures_into(&file);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
 }

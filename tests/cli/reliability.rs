@@ -41,6 +41,13 @@ fn press() -> Value {
     embedded_json("finger-press")
 }
 
+/// finger-press running for `duration_s`.
+fn press_for(duration_s: f64) -> Value {
+    let mut v = press();
+    v["duration_s"] = duration_s.into();
+    v
+}
+
 fn pretty(v: &Value) -> String {
     serde_json::to_string_pretty(v).unwrap() + "\n"
 }
@@ -106,18 +113,7 @@ fn json_case(
 ) -> Case {
     let mut v = base;
     edit(&mut v);
-    let file = format!("{name}.json");
-    let mut args = s(&["run", &file]);
-    args.extend(s(&OUTS));
-    let mut needles = s(needles);
-    needles.insert(0, file.clone());
-    Case {
-        name,
-        input: input.to_owned(),
-        files: vec![(file, pretty(&v))],
-        args,
-        needles,
-    }
+    text_case(name, input, pretty(&v), needles)
 }
 
 /// A `run FILE` case on raw scenario text.
@@ -1001,11 +997,10 @@ fn divergence_stops_with_exit_1_and_counts_mujoco_warnings() {
 fn interrupted_by(signal: &str, code: i32) {
     let dir_guard = common::scratch(&format!("reliability-sig{signal}"));
     let dir = dir_guard.path().to_path_buf();
-    let mut v = press();
-    v["duration_s"] = 1e5.into();
+    let v = press_for(1e5);
     std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
-    let child = common::arns()
-        .args([
+    let child = common::spawn_in(
+        &[
             "run",
             "long.json",
             "--rrd",
@@ -1014,13 +1009,9 @@ fn interrupted_by(signal: &str, code: i32) {
             "y.csv",
             "--summary",
             "s.json",
-        ])
-        .current_dir(&dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn arns");
+        ],
+        &dir,
+    );
     // ~1.5 s, and at least until the loop is writing the CSV.
     let start = Instant::now();
     std::thread::sleep(Duration::from_millis(1500));
@@ -1070,17 +1061,9 @@ fn interrupted_by(signal: &str, code: i32) {
 fn sigint_stops_compare_with_exit_130_and_no_report() {
     let dir_guard = common::scratch("reliability-compare-sigint");
     let dir = dir_guard.path().to_path_buf();
-    let mut v = press();
-    v["duration_s"] = 1e5.into();
+    let v = press_for(1e5);
     std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
-    let child = common::arns()
-        .args(["compare", "long.json", "--out", "cmp"])
-        .current_dir(&dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn arns");
+    let child = common::spawn_in(&["compare", "long.json", "--out", "cmp"], &dir);
     let start = Instant::now();
     while std::fs::metadata(dir.join("cmp/arns.csv.partial")).map_or(0, |m| m.len()) < 100_000 {
         assert!(
@@ -1179,24 +1162,14 @@ fn read_only_output_directory_is_bad_input() {
 fn tiny_torque_limit_saturates_and_is_respected() {
     let dir_guard = common::scratch("reliability-sat");
     let dir = dir_guard.path().to_path_buf();
-    let mut v = press();
-    v["duration_s"] = 2.0.into();
+    let mut v = press_for(2.0);
     v["arns"]["control"]["torque_limit_nm"] = 1.0.into();
     v["events"] = json!([]);
     std::fs::write(dir.join("sat.json"), pretty(&v)).unwrap();
-    let o = common::arns()
-        .args([
-            "run",
-            "sat.json",
-            "--no-rrd",
-            "--csv",
-            "t.csv",
-            "--summary",
-            "s.json",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = common::run_in(
+        &[&["run", "sat.json"][..], &common::TRACE_AND_SUMMARY].concat(),
+        &dir,
+    );
     assert_no_panic(&o);
     assert_eq!(o.status.code(), Some(0), "{}\n{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).contains("torque saturated in"), "{}", stdout(&o));
@@ -1223,11 +1196,7 @@ fn tiny_torque_limit_saturates_and_is_respected() {
 fn class_iv_in_finger_press_has_no_stiffness_and_no_feed_forward() {
     let dir_guard = common::scratch("reliability-iv");
     let dir = dir_guard.path().to_path_buf();
-    let o = common::arns()
-        .args(["run", "finger-press", "--no-rrd", "--csv", "t.csv"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = common::run_in(&["run", "finger-press", "--no-rrd", "--csv", "t.csv"], &dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let rows = csv_rows(&dir.join("t.csv"));
     let pain = column(&rows, "pain_class");
@@ -1265,19 +1234,10 @@ fn same_scenario_twice_gives_byte_identical_csv_and_summary() {
         for k in 0..2 {
             let dir_guard = common::scratch(&format!("reliability-det-{name}-{k}"));
             let dir = dir_guard.path().to_path_buf();
-            let o = common::arns()
-                .args([
-                    "run",
-                    name,
-                    "--no-rrd",
-                    "--csv",
-                    "t.csv",
-                    "--summary",
-                    "s.json",
-                ])
-                .current_dir(&dir)
-                .output()
-                .unwrap();
+            let o = common::run_in(
+                &[&["run", name][..], &common::TRACE_AND_SUMMARY].concat(),
+                &dir,
+            );
             assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
             outputs.push((
                 std::fs::read(dir.join("t.csv")).unwrap(),

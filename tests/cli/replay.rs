@@ -30,20 +30,28 @@ fn data(name: &str) -> PathBuf {
 
 /// Replay a file through the library with `cfg`.
 fn replay_lib(path: &Path, cfg: &ArnsConfig) -> Vec<Row> {
-    let mut reader = StimulusReader::open(path).unwrap_or_else(|e| panic!("{e}"));
-    let mut rows = Vec::new();
-    replay::replay(&mut reader, cfg, |r| {
-        rows.push(*r);
-        Ok(())
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    rows
+    let reader = StimulusReader::open(path).unwrap_or_else(|e| panic!("{e}"));
+    collect_rows(reader, cfg)
 }
 
 /// Replay text through the library.
 fn replay_text(text: &str, cfg: &ArnsConfig) -> Vec<Row> {
-    let mut reader =
-        StimulusReader::new(text.as_bytes(), "inline").unwrap_or_else(|e| panic!("{e}"));
+    let reader = StimulusReader::new(text.as_bytes(), "inline").unwrap_or_else(|e| panic!("{e}"));
+    collect_rows(reader, cfg)
+}
+
+/// Replay a committed stimulus with the default configuration and check every row against
+/// the hand-computed equations; returns the rows and the stimulus samples.
+fn replay_checked(name: &str) -> (Vec<Row>, Vec<(f64, f64, f64)>) {
+    let path = data(name);
+    let cfg = ArnsConfig::default();
+    let rows = replay_lib(&path, &cfg);
+    let samples = samples_of(&path);
+    check_against_hand(&rows, &samples, &cfg, name);
+    (rows, samples)
+}
+
+fn collect_rows<R: std::io::Read>(mut reader: StimulusReader<R>, cfg: &ArnsConfig) -> Vec<Row> {
     let mut rows = Vec::new();
     replay::replay(&mut reader, cfg, |r| {
         rows.push(*r);
@@ -213,41 +221,20 @@ fn check_against_hand(rows: &[Row], samples: &[(f64, f64, f64)], cfg: &ArnsConfi
         let ctx = || format!("{what}, row {k} (t = {} s, δ = {} m)", row.t_s, row.depth_m);
         assert_eq!(row.t_s, samples[k].0, "{}", ctx());
         assert_eq!(row.depth_m, samples[k].1, "{}", ctx());
-        assert!(
-            close(row.r_delta, e[0], 1e-12),
-            "{}: r(δ) {} vs Eq. (1) {}",
-            ctx(),
-            row.r_delta,
-            e[0]
-        );
-        assert!(
-            close(row.r_eff, e[1], 1e-9),
-            "{}: r_eff {} vs per-neuron reference {}",
-            ctx(),
-            row.r_eff,
-            e[1]
-        );
-        assert!(
-            close(row.r_v, e[2], 1e-9),
-            "{}: r_v {} vs |Δr|/T_s {}",
-            ctx(),
-            row.r_v,
-            e[2]
-        );
-        assert!(
-            close(row.p_sigma, e[3], 1e-12),
-            "{}: p {} vs r(δ*) {}",
-            ctx(),
-            row.p_sigma,
-            e[3]
-        );
-        assert!(
-            close(row.xi, e[4], 1e-9),
-            "{}: ξ {} vs Eq. (8) {}",
-            ctx(),
-            row.xi,
-            e[4]
-        );
+        let checks = [
+            ("r(δ)", row.r_delta, e[0], 1e-12, "Eq. (1)"),
+            ("r_eff", row.r_eff, e[1], 1e-9, "the per-neuron reference"),
+            ("r_v", row.r_v, e[2], 1e-9, "|Δr|/T_s"),
+            ("p", row.p_sigma, e[3], 1e-12, "r(δ*)"),
+            ("ξ", row.xi, e[4], 1e-9, "Eq. (8)"),
+        ];
+        for (name, got, want, rel, by) in checks {
+            assert!(
+                close(got, want, rel),
+                "{}: {name} {got} vs {by} {want}",
+                ctx()
+            );
+        }
         assert_eq!(
             f64::from(row.pain_class.as_number()),
             e[5],
@@ -276,12 +263,8 @@ fn samples_of(path: &Path) -> Vec<(f64, f64, f64)> {
 
 #[test]
 fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
-    let path = data("ramp_hold_release.csv");
+    let (rows, samples) = replay_checked("ramp_hold_release.csv");
     let cfg = ArnsConfig::default();
-    let rows = replay_lib(&path, &cfg);
-    let samples = samples_of(&path);
-    check_against_hand(&rows, &samples, &cfg, "ramp/hold/release");
-
     let h = Hand::new(&cfg);
     // A ramp point, spelled out: δ = 1 mm (row 5) with r_c = 0.1 m lies in layer 1,
     // r = 1e-3 π (2·0.1·1e-3 − 1e-6) ρ1; δ* = 2 mm = b1 exactly: p = r(b1).
@@ -339,11 +322,7 @@ fn ramp_hold_release_matches_eqs_1_to_8_and_the_per_neuron_reference() {
 
 #[test]
 fn repeated_taps_accumulate_xi_and_r_eff_follows_the_per_neuron_reference() {
-    let path = data("taps.csv");
-    let cfg = ArnsConfig::default();
-    let rows = replay_lib(&path, &cfg);
-    let samples = samples_of(&path);
-    check_against_hand(&rows, &samples, &cfg, "taps");
+    let (rows, _) = replay_checked("taps.csv");
     // Five taps, peaks at rows 20 + 70 i: ξ rises from tap to tap (the 50 ms between taps
     // decay it by only ½·2·0.05² = 0.0025).
     let peaks: Vec<f64> = (0..5).map(|i| rows[20 + 70 * i].xi).collect();
@@ -687,69 +666,25 @@ fn bad_rows_exit_2_name_file_line_and_column_and_leave_no_output() {
     let dir_guard = common::scratch("replay-bad");
     let dir = dir_guard.path().to_path_buf();
     // (case, file content, line, column or text the message must name)
+    #[rustfmt::skip]
     let cases: &[(&str, &str, u64, &str)] = &[
         ("nan", "t,depth_m\n0,0\n0.001,NaN\n", 3, "`depth_m`"),
-        (
-            "inf",
-            "t,depth_m,t_ac\n0,0,1700\n0.001,0,inf\n",
-            3,
-            "`t_ac`",
-        ),
-        (
-            "negative-depth",
-            "t,depth_m\n0,0\n0.001,-1e-6\n",
-            3,
-            "`depth_m`",
-        ),
-        (
-            "non-monotonic",
-            "t,depth_m\n0,0\n0.001,0\n0.001,0\n",
-            4,
-            "`t`",
-        ),
-        (
-            "decreasing",
-            "t,depth_m\n0,0\n0.001,0\n0.0005,0\n",
-            4,
-            "`t`",
-        ),
-        (
-            "non-uniform",
-            "t,depth_m\n0,0\n0.001,0\n0.002,0\n0.0035,0\n",
-            5,
-            "`t`",
-        ),
+        ("inf", "t,depth_m,t_ac\n0,0,1700\n0.001,0,inf\n", 3, "`t_ac`"),
+        ("negative-depth", "t,depth_m\n0,0\n0.001,-1e-6\n", 3, "`depth_m`"),
+        ("non-monotonic", "t,depth_m\n0,0\n0.001,0\n0.001,0\n", 4, "`t`"),
+        ("decreasing", "t,depth_m\n0,0\n0.001,0\n0.0005,0\n", 4, "`t`"),
+        ("non-uniform", "t,depth_m\n0,0\n0.001,0\n0.002,0\n0.0035,0\n", 5, "`t`"),
         ("missing-column", "t\n0\n0.001\n", 1, "`depth_m`"),
-        (
-            "too-few-fields",
-            "t,depth_m,radius_m\n0,0,0.1\n0.001,0\n",
-            3,
-            "`radius_m`",
-        ),
-        (
-            "too-many-fields",
-            "t,depth_m\n0,0\n0.001,0,7\n",
-            3,
-            "`depth_m`",
-        ),
+        ("too-few-fields", "t,depth_m,radius_m\n0,0,0.1\n0.001,0\n", 3, "`radius_m`"),
+        ("too-many-fields", "t,depth_m\n0,0\n0.001,0,7\n", 3, "`depth_m`"),
         ("unparsable", "t,depth_m\n0,0\n0.001,0.1x\n", 3, "`depth_m`"),
         ("empty-value", "t,depth_m\n0,0\n,0\n", 3, "`t`"),
-        (
-            "zero-radius",
-            "t,depth_m,radius_m\n0,0,0.1\n0.001,0,0\n",
-            3,
-            "`radius_m`",
-        ),
+        ("zero-radius", "t,depth_m,radius_m\n0,0,0.1\n0.001,0,0\n", 3, "`radius_m`"),
         ("one-row", "t,depth_m\n0,0\n", 3, "`t`"),
         ("no-rows", "t,depth_m\n", 2, "`t`"),
         ("empty-file", "", 1, "header"),
         ("blank-line", "t,depth_m\n0,0\n\n0.001,0\n", 3, "blank line"),
-        (
-            "unknown-column",
-            "t,depth_m,force_n\n0,0,1\n0.001,0,1\n",
-            1,
-            "`force_n`",
-        ),
+        ("unknown-column", "t,depth_m,force_n\n0,0,1\n0.001,0,1\n", 1, "`force_n`"),
         ("duplicate-column", "t,depth_m,t\n0,0,0\n", 1, "`t`"),
     ];
     for &(case, content, line, column) in cases {

@@ -254,19 +254,9 @@ fn failing_variants_are_marked_and_the_others_run() {
     assert!(!dir.join("out/v001.csv").exists());
     assert!(stderr(&o).contains("v001"), "{}", stderr(&o));
 
-    let o = arns(
-        &[
-            "sweep",
-            "paper-fig7",
-            "--set",
-            "robot.joints[0]=robot_slider,no_such_joint",
-            "--set",
-            "duration_s=0.05",
-            "--out",
-            "out2",
-        ],
-        &dir,
-    );
+    let args = "sweep paper-fig7 --set robot.joints[0]=robot_slider,no_such_joint \
+                --set duration_s=0.05 --out out2";
+    let o = arns(&args.split_whitespace().collect::<Vec<_>>(), &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let index = read_json(&dir.join("out2/sweep.json"));
     assert_eq!(index["variants"][0]["status"]["kind"], "completed");

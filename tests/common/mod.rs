@@ -49,6 +49,23 @@ pub fn scratch(name: &str) -> tempfile::TempDir {
         .expect("scratch dir")
 }
 
+/// Start `arns ARGS` in `cwd` with stdout and stderr piped, stdin closed.
+pub fn spawn_in(args: &[&str], cwd: &std::path::Path) -> std::process::Child {
+    use std::process::Stdio;
+    arns()
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn arns")
+}
+
+/// The outputs of a test run in its scratch dir: CSV trace `t.csv`, summary `s.json`, no
+/// recording.
+pub const TRACE_AND_SUMMARY: [&str; 5] = ["--no-rrd", "--csv", "t.csv", "--summary", "s.json"];
+
 /// Run `arns ARGS` in `cwd`, capturing its output.
 pub fn run_in(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
     arns()

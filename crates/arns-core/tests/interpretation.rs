@@ -15,12 +15,10 @@ fn class_numbers_are_one_based() {
     assert_eq!(ThermalClass::Normal.as_number(), 1);
     assert_eq!(ThermalClass::Hot.as_number(), 2);
     for n in 0..=255u8 {
-        let pain = PainClass::from_number(n);
-        assert_eq!(pain.is_some(), (1..=4).contains(&n), "{n}");
-        assert_eq!(pain.map(PainClass::as_number), pain.map(|_| n));
-        let thermal = ThermalClass::from_number(n);
-        assert_eq!(thermal.is_some(), (1..=2).contains(&n), "{n}");
-        assert_eq!(thermal.map(ThermalClass::as_number), thermal.map(|_| n));
+        let pain = PainClass::from_number(n).map(PainClass::as_number);
+        assert_eq!(pain, (1..=4).contains(&n).then_some(n), "pain {n}");
+        let thermal = ThermalClass::from_number(n).map(ThermalClass::as_number);
+        assert_eq!(thermal, (1..=2).contains(&n).then_some(n), "thermal {n}");
     }
 }
 
@@ -43,16 +41,20 @@ fn classes_read_as_numerals_and_words_and_serialize_as_their_numbers() {
         serde_json::from_str::<PainClass>("4").unwrap(),
         PainClass::IV
     );
-    let e = serde_json::from_str::<PainClass>("5")
-        .unwrap_err()
-        .to_string();
+    let err = |json: &str, thermal: bool| {
+        let e = if thermal {
+            serde_json::from_str::<ThermalClass>(json).map(|_| ())
+        } else {
+            serde_json::from_str::<PainClass>(json).map(|_| ())
+        };
+        e.unwrap_err().to_string()
+    };
+    let e = err("5", false);
     assert!(
         e.contains("5 is not a pain class number (expected 1..=4)"),
         "{e}"
     );
-    let e = serde_json::from_str::<ThermalClass>("0")
-        .unwrap_err()
-        .to_string();
+    let e = err("0", true);
     assert!(
         e.contains("0 is not a thermal class number (expected 1..=2)"),
         "{e}"

@@ -39,17 +39,23 @@ impl CsvFile {
         Ok(f)
     }
 
-    /// Appends a float field in shortest round-trip form.
-    pub fn float(&mut self, v: f64) -> std::io::Result<()> {
-        self.field.clear();
-        let _ = write!(self.field, "{v:?}");
-        self.out.write_field(&self.field).map_err(into_io)
+    /// Appends float fields in shortest round-trip form.
+    pub fn floats(&mut self, values: &[f64]) -> std::io::Result<()> {
+        values
+            .iter()
+            .try_for_each(|v| self.field(format_args!("{v:?}")))
     }
 
-    /// Appends an integer field.
-    pub fn int(&mut self, v: u64) -> std::io::Result<()> {
+    /// Appends integer fields.
+    pub fn ints(&mut self, values: &[u64]) -> std::io::Result<()> {
+        values
+            .iter()
+            .try_for_each(|v| self.field(format_args!("{v}")))
+    }
+
+    fn field(&mut self, text: std::fmt::Arguments<'_>) -> std::io::Result<()> {
         self.field.clear();
-        let _ = write!(self.field, "{v}");
+        let _ = self.field.write_fmt(text);
         self.out.write_field(&self.field).map_err(into_io)
     }
 
@@ -78,36 +84,14 @@ impl CsvFile {
     }
 }
 
-/// Why a table of numbers could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    /// The file cannot be read.
-    #[error("{file}: {source}")]
-    Read {
-        /// The file.
-        file: String,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A line is malformed, or a cell is not a number.
-    #[error("{file}: line {line}: {message}")]
-    Line {
-        /// The file.
-        file: String,
-        /// 1-based line number (header = 1).
-        line: u64,
-        /// What is wrong.
-        message: String,
-    },
-    /// A column the caller needs is not in the header.
-    #[error("{file}: no column `{column}` in the header")]
-    NoColumn {
-        /// The file.
-        file: String,
-        /// The column asked for.
-        column: String,
-    },
+/// Why a table of numbers could not be read: the file, then where (line, column) and what.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{file}: {message}")]
+pub struct TableError {
+    /// The file.
+    pub file: String,
+    /// Where and what: `line 3: column `x`: `one` is not a number`.
+    pub message: String,
 }
 
 /// A CSV table of numbers: its header and every row, parsed as f64.
@@ -128,15 +112,14 @@ impl NumberTable {
         let mut rd = csv::ReaderBuilder::new()
             .has_headers(false)
             .from_path(path)
-            .map_err(|e| table_error(&file, 1, e))?;
+            .map_err(|e| table_error(&file, &e))?;
         let mut records = rd.records();
         let header: Vec<String> = match records.next() {
-            Some(r) => r.map_err(|e| table_error(&file, 1, e))?,
+            Some(r) => r.map_err(|e| table_error(&file, &e))?,
             None => {
-                return Err(TableError::Line {
+                return Err(TableError {
                     file,
-                    line: 1,
-                    message: "empty file, expected a header".into(),
+                    message: "line 1: empty file, expected a header".into(),
                 })
             }
         }
@@ -145,16 +128,15 @@ impl NumberTable {
         .collect();
         let mut rows = Vec::new();
         for r in records {
-            let r = r.map_err(|e| table_error(&file, 0, e))?;
+            let r = r.map_err(|e| table_error(&file, &e))?;
             let line = r.position().map_or(0, csv::Position::line);
             let row = r
                 .iter()
                 .zip(&header)
                 .map(|(cell, name)| {
-                    cell.parse::<f64>().map_err(|_| TableError::Line {
+                    cell.parse::<f64>().map_err(|_| TableError {
                         file: file.clone(),
-                        line,
-                        message: format!("column `{name}`: `{cell}` is not a number"),
+                        message: format!("line {line}: column `{name}`: `{cell}` is not a number"),
                     })
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
@@ -168,32 +150,26 @@ impl NumberTable {
         self.header
             .iter()
             .position(|h| h == name)
-            .ok_or_else(|| TableError::NoColumn {
+            .ok_or_else(|| TableError {
                 file: self.file.clone(),
-                column: name.to_owned(),
+                message: format!("no column `{name}` in the header"),
             })
     }
 }
 
-fn table_error(file: &str, line: u64, e: csv::Error) -> TableError {
-    let line = e.position().map_or(line, csv::Position::line);
-    let message = match e.kind() {
+fn table_error(file: &str, e: &csv::Error) -> TableError {
+    let at = e
+        .position()
+        .map_or_else(String::new, |p| format!("line {}: ", p.line()));
+    let what = match e.kind() {
         csv::ErrorKind::UnequalLengths {
             expected_len, len, ..
         } => format!("{len} fields, the header has {expected_len}"),
-        csv::ErrorKind::Utf8 { .. } => "not valid UTF-8 text".to_owned(),
         _ => e.to_string(),
     };
-    match e.into_kind() {
-        csv::ErrorKind::Io(source) => TableError::Read {
-            file: file.to_owned(),
-            source,
-        },
-        _ => TableError::Line {
-            file: file.to_owned(),
-            line,
-            message,
-        },
+    TableError {
+        file: file.to_owned(),
+        message: format!("{at}{what}"),
     }
 }
 
@@ -218,10 +194,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("t.csv");
         let mut f = CsvFile::create(&path, ["t", "a,b", "say \"hi\"", "d", "n"]).unwrap();
-        for v in [0.1, 1e-7, -0.0, 1.0 / 3.0] {
-            f.float(v).unwrap();
-        }
-        f.int(42).unwrap();
+        f.floats(&[0.1, 1e-7, -0.0, 1.0 / 3.0]).unwrap();
+        f.ints(&[42]).unwrap();
         f.end_row().unwrap();
         assert!(!path.exists(), "not under its name before commit");
         assert_eq!(f.commit().unwrap(), path);
@@ -236,7 +210,7 @@ mod tests {
     fn a_row_of_another_length_than_the_header_is_an_error() {
         let dir = tempfile::tempdir().unwrap();
         let mut f = CsvFile::create(&dir.path().join("t.csv"), ["a", "b"]).unwrap();
-        f.float(1.0).unwrap();
+        f.floats(&[1.0]).unwrap();
         let e = f.end_row().unwrap_err().to_string();
         assert_eq!(e, "CSV row with 1 fields, the header has 2");
     }
@@ -246,9 +220,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("t.csv");
         let mut f = CsvFile::create(&path, ["t", "x"]).unwrap();
-        for (t, x) in [(0.0, 0.1), (0.001, 1e-300)] {
-            f.float(t).unwrap();
-            f.float(x).unwrap();
+        for row in [[0.0, 0.1], [0.001, 1e-300]] {
+            f.floats(&row).unwrap();
             f.end_row().unwrap();
         }
         f.commit().unwrap();

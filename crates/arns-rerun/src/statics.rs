@@ -3,33 +3,26 @@
 
 use super::*;
 
-/// The names of every class of a channel, in order (the states of its lane).
-fn class_names<C>() -> Vec<&'static str>
+/// The lane of a channel: its classes' names, in order, as states and labels, and a colour
+/// each.
+fn log_lane<C>(stream: &RecordingStream, entity: &str, colors: &[u32]) -> Result<(), RecordError>
 where
     C: strum::VariantArray + Copy + Into<&'static str>,
 {
-    C::VARIANTS.iter().map(|&c| c.into()).collect()
+    let names: Vec<&'static str> = C::VARIANTS.iter().map(|&c| c.into()).collect();
+    let config = StateConfiguration::new()
+        .with_values(names.clone())
+        .with_labels(names)
+        .with_colors(colors.iter().copied());
+    stream.log_static(entity, &config)?;
+    Ok(())
 }
 
 pub(crate) fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
-    // Green → yellow → orange → red.
-    let pain = class_names::<PainClass>();
-    stream.log_static(
-        ENTITY_PAIN_LANE,
-        &StateConfiguration::new()
-            .with_values(pain.clone())
-            .with_labels(pain)
-            .with_colors([0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF]),
-    )?;
-    let thermal = class_names::<ThermalClass>();
-    stream.log_static(
-        ENTITY_THERMAL_LANE,
-        &StateConfiguration::new()
-            .with_values(thermal.clone())
-            .with_labels(thermal)
-            .with_colors([0x59A14FFFu32, 0xE15759FF]),
-    )?;
-    Ok(())
+    // Green → yellow → orange → red; thermal green → red.
+    let pain = [0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF];
+    log_lane::<PainClass>(stream, ENTITY_PAIN_LANE, &pain)?;
+    log_lane::<ThermalClass>(stream, ENTITY_THERMAL_LANE, &[0x59A14FFF, 0xE15759FF])
 }
 
 pub(crate) fn write_properties(

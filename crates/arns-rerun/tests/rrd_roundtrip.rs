@@ -48,34 +48,31 @@ fn geom(name: &str, kind: GeomKind, size: [f64; 3]) -> Geom {
 
 /// Three moving bodies (ids 1..=3; id 0 is the world) with one geom of each kind between them.
 fn scene() -> SceneGeometry {
-    SceneGeometry {
-        bodies: vec![
-            BodyGeoms {
-                body_id: 1,
-                name: BODIES[0].into(),
-                geoms: vec![
-                    geom("link", GeomKind::Capsule, [0.05, 0.15, 0.0]),
-                    geom("base", GeomKind::Cylinder, [0.07, 0.02, 0.0]),
-                ],
-            },
-            BodyGeoms {
-                body_id: 2,
-                name: BODIES[1].into(),
-                geoms: vec![
-                    geom("link", GeomKind::Box, [0.03, 0.03, 0.12]),
-                    geom("floor_marker", GeomKind::Plane, [0.0, 0.0, 0.1]),
-                ],
-            },
-            BodyGeoms {
-                body_id: 3,
-                name: BODIES[2].into(),
-                geoms: vec![
-                    geom("pad", GeomKind::Ellipsoid, [0.01, 0.01, 0.006]),
-                    geom("tip", GeomKind::Sphere, [0.008, 0.0, 0.0]),
-                ],
-            },
+    let geoms = [
+        [
+            geom("link", GeomKind::Capsule, [0.05, 0.15, 0.0]),
+            geom("base", GeomKind::Cylinder, [0.07, 0.02, 0.0]),
         ],
-    }
+        [
+            geom("link", GeomKind::Box, [0.03, 0.03, 0.12]),
+            geom("floor_marker", GeomKind::Plane, [0.0, 0.0, 0.1]),
+        ],
+        [
+            geom("pad", GeomKind::Ellipsoid, [0.01, 0.01, 0.006]),
+            geom("tip", GeomKind::Sphere, [0.008, 0.0, 0.0]),
+        ],
+    ];
+    let bodies = geoms
+        .into_iter()
+        .zip(BODIES)
+        .zip(1..)
+        .map(|((geoms, name), body_id)| BodyGeoms {
+            body_id,
+            name: name.into(),
+            geoms: geoms.into(),
+        })
+        .collect();
+    SceneGeometry { bodies }
 }
 
 /// Hand-made mechanical class sequence: I for 0.5 s, II, III, then IV from 1.5 s.
@@ -126,6 +123,41 @@ fn events() -> Vec<Event> {
     ]
 }
 
+/// A step record at step `k` with every joint series `q`, the given poses, no contact and the
+/// signal values set to `signal`; tests override the fields they look at.
+fn record<'a>(
+    k: u64,
+    q: &'a [f64],
+    xpos: &'a [f64],
+    xquat: &'a [f64],
+    signal: f64,
+) -> StepRecord<'a> {
+    StepRecord {
+        step: k,
+        t_s: k as f64 * DT_S,
+        depth_m: signal,
+        force_n: signal,
+        stress_pa: signal,
+        t_ac: signal,
+        p_sigma: signal,
+        r_delta: signal,
+        r_eff: signal,
+        r_v: signal,
+        xi: signal,
+        pain_class: PainClass::I,
+        thermal_class: ThermalClass::Normal,
+        q,
+        q_d: q,
+        k_d: q,
+        tau_ff: q,
+        tau: q,
+        saturated: 0,
+        contact: None,
+        xpos,
+        xquat,
+    }
+}
+
 /// Writes `steps` steps (and the events up to there); returns the recorder unfinished.
 fn write_run(path: &Path, steps: u64) -> RerunRecorder {
     write_run_counting(path, steps, 0..0).0
@@ -160,28 +192,19 @@ fn write_run_counting(
             force_in_world: [0.0, 0.0, -5.0],
         });
         let r = StepRecord {
-            step: k,
             t_s: t,
             depth_m: if contact.is_some() { 0.002 } else { 0.0 },
             force_n: if contact.is_some() { 5.0 } else { 0.0 },
             stress_pa: 1.0e4,
             t_ac: 100.0,
-            p_sigma: 0.1,
             r_delta: 0.2,
             r_eff: 0.3,
             r_v: 0.4,
             xi: 0.5,
             pain_class: pain_class(k),
             thermal_class: thermal_class(k),
-            q: &q,
-            q_d: &q,
-            k_d: &q,
-            tau_ff: &q,
-            tau: &q,
-            saturated: 0,
             contact,
-            xpos: &xpos,
-            xquat: &xquat,
+            ..record(k, &q, &xpos, &xquat, 0.1)
         };
         // Allocations of this thread only (`allocation-counter`): the recorder's background
         // threads do not count.
@@ -457,30 +480,7 @@ fn short_joint_slices_are_rejected_not_recorded() {
     let mut rec = RerunRecorder::create(&path, &meta(), &scene(), POSE_RATE_HZ).unwrap();
     let q = [0.0; 2]; // the recording has 3 joints
     let x = [0.0; 16];
-    let r = StepRecord {
-        step: 0,
-        t_s: 0.0,
-        depth_m: 0.0,
-        force_n: 0.0,
-        stress_pa: 0.0,
-        t_ac: 0.0,
-        p_sigma: 0.0,
-        r_delta: 0.0,
-        r_eff: 0.0,
-        r_v: 0.0,
-        xi: 0.0,
-        pain_class: PainClass::I,
-        thermal_class: ThermalClass::Normal,
-        q: &q,
-        q_d: &q,
-        k_d: &q,
-        tau_ff: &q,
-        tau: &q,
-        saturated: 0,
-        contact: None,
-        xpos: &x,
-        xquat: &x,
-    };
+    let r = record(0, &q, &x, &x, 0.0);
     let err = rec.record_step(&r).unwrap_err();
     assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
     rec.finish(false).unwrap();
@@ -515,31 +515,16 @@ fn overhead_per_step() {
     let start = std::time::Instant::now();
     for k in 0..steps {
         let r = StepRecord {
-            step: k,
-            t_s: k as f64 * DT_S,
             depth_m: 0.001,
             force_n: 3.0,
             stress_pa: 1e4,
             t_ac: 1.0,
-            p_sigma: 0.1,
-            r_delta: 0.1,
-            r_eff: 0.1,
-            r_v: 0.1,
-            xi: 0.1,
             pain_class: PainClass::from_number(1 + (k / 15_000) as u8).unwrap_or(PainClass::IV),
-            thermal_class: ThermalClass::Normal,
-            q: &q,
-            q_d: &q,
-            k_d: &q,
-            tau_ff: &q,
-            tau: &q,
-            saturated: 0,
             contact: Some(ContactViz {
                 point_in_world: [0.0; 3],
                 force_in_world: [0.0, 0.0, 1.0],
             }),
-            xpos: &xpos,
-            xquat: &xquat,
+            ..record(k, &q, &xpos, &xquat, 0.1)
         };
         rec.record_step(&r).unwrap();
     }

@@ -16,6 +16,7 @@
 //! - IV latches until [`PainInterpreter::reset`].
 
 use serde::{Deserialize, Serialize};
+use strum::{Display, EnumString, IntoStaticStr, VariantArray};
 
 use crate::config::{InterpretationConfig, SwitchRule, ThermalConfig};
 use crate::spiking::{Channel, SpikeState};
@@ -25,23 +26,9 @@ use crate::spiking::{Channel, SpikeState};
 /// Displayed as its Roman numeral (`I` … `IV`, [`std::fmt::Display`] and `FromStr` derived
 /// from the variant names); traces, summaries and transition lists store its number 1–4
 /// (serde goes through [`PainClass::as_number`]).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::EnumString,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(into = "u8", try_from = "u8")]
+#[derive(Display, EnumString, IntoStaticStr, VariantArray)]
 pub enum PainClass {
     /// No pain: no or soft contact — fulfil the task, compensate.
     I,
@@ -67,30 +54,16 @@ impl PainClass {
     /// The class of number `n` (1 = I … 4 = IV), `None` outside 1..=4.
     pub fn from_number(n: u8) -> Option<Self> {
         let i = usize::from(n).checked_sub(1)?;
-        <Self as strum::VariantArray>::VARIANTS.get(i).copied()
+        <Self as VariantArray>::VARIANTS.get(i).copied()
     }
 }
 
 /// Thermal pain class (Sec. IV-B): only two classes.
 ///
 /// Displayed as `normal` / `hot`; traces and summaries store its number 1 (normal) or 2 (hot).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::EnumString,
-    strum::IntoStaticStr,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(into = "u8", try_from = "u8")]
+#[derive(Display, EnumString, IntoStaticStr, VariantArray)]
 #[strum(serialize_all = "lowercase")]
 pub enum ThermalClass {
     /// No thermal reflex.
@@ -108,7 +81,7 @@ impl ThermalClass {
     /// The class of number `n` (1 = normal, 2 = hot), `None` otherwise.
     pub fn from_number(n: u8) -> Option<Self> {
         let i = usize::from(n).checked_sub(1)?;
-        <Self as strum::VariantArray>::VARIANTS.get(i).copied()
+        <Self as VariantArray>::VARIANTS.get(i).copied()
     }
 }
 
@@ -137,7 +110,7 @@ macro_rules! class_numbers {
                 <$class>::from_number(number).ok_or(ClassNumberError {
                     number,
                     channel: $channel,
-                    max: <$class as strum::VariantArray>::VARIANTS.len() as u8,
+                    max: <$class as VariantArray>::VARIANTS.len() as u8,
                 })
             }
         }

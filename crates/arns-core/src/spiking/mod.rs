@@ -27,23 +27,9 @@ use crate::tissue::Tissue;
 /// [`Channel::ALL`] and the names follow from the variants, and every gain vector and
 /// threshold follows, since they are all [`SpikeState`]s. The JSON name (serde) and the
 /// display name (strum) are the same; a test checks every variant.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-    strum::Display,
-    strum::IntoStaticStr,
-    strum::EnumCount,
-    strum::VariantArray,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[derive(strum::Display, strum::IntoStaticStr, strum::EnumCount, strum::VariantArray)]
 #[strum(serialize_all = "snake_case")]
 pub enum Channel {
     /// Compressive-stress spiking p(σ), Eq. (4). Counts.

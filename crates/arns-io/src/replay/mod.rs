@@ -171,7 +171,7 @@ pub struct Row {
 impl Row {
     /// Appends the row in the output format ([`OUTPUT_HEADER`]'s columns).
     pub fn write_csv(&self, out: &mut CsvFile) -> std::io::Result<()> {
-        for v in [
+        out.floats(&[
             self.t_s,
             self.depth_m,
             self.r_delta,
@@ -179,11 +179,9 @@ impl Row {
             self.r_v,
             self.p_sigma,
             self.xi,
-        ] {
-            out.float(v)?;
-        }
-        out.int(self.pain_class.as_number().into())?;
-        out.int(self.thermal_class.as_number().into())?;
+        ])?;
+        let classes = [self.pain_class.as_number(), self.thermal_class.as_number()];
+        out.ints(&classes.map(u64::from))?;
         out.end_row()
     }
 }

@@ -66,7 +66,7 @@ impl Recorder for CsvRecorder {
         let Some(out) = self.out.as_mut() else {
             return Ok(());
         };
-        for v in [
+        out.floats(&[
             r.t_s,
             r.depth_m,
             r.stress_pa,
@@ -77,16 +77,11 @@ impl Recorder for CsvRecorder {
             r.r_eff,
             r.r_v,
             r.xi,
-        ] {
-            out.float(v)?;
-        }
-        out.int(r.pain_class.as_number().into())?;
-        out.int(r.thermal_class.as_number().into())?;
-        out.int(r.saturated.into())?;
+        ])?;
+        let (pain, thermal) = (r.pain_class.as_number(), r.thermal_class.as_number());
+        out.ints(&[pain.into(), thermal.into(), r.saturated.into()])?;
         for i in 0..r.q.len() {
-            for v in [r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]] {
-                out.float(v)?;
-            }
+            out.floats(&[r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]])?;
         }
         out.end_row()
     }
