@@ -6,8 +6,10 @@ finger motion as scenarios/finger-press.json; per step an equivalent impedance +
 loop:
 
   mj_step1 -> deepest fingertip contact (depth, point, normal) -> M (mj_fullM, robot block),
-  A = sqrt(M) (numpy eigh), tau_G (mj_rne with qdot = 0 on a scratch MjData after
-  mj_kinematics/mj_comPos/mj_comVel, as the Rust harness does), J_c (mj_jac) ->
+  A = sqrt(M) (numpy eigh), tau_G (mj_rne with qdot = 0 on a second MjData after
+  mj_kinematics/mj_comPos/mj_comVel: the MuJoCo calls a Python user would make; the Rust
+  harness computes tau_G from step1's kinematics without MuJoCo calls,
+  mujoco::Data::gravity_torque_after_step1), J_c (mj_jac) ->
   r(delta) of Eqs. (1)-(2) over the three tissue layers -> tau = K(q0 - q) - D qdot + tau_G
   + J_c^T u_c k r, D = zeta (A K1 + K1 A) -> ctrl -> mj_step2 -> contact normal forces.
 

@@ -30,12 +30,8 @@
     <geom name="floor" size="0 0 0.05" type="plane" material="groundplane" contype="1"
           conaffinity="1"/>
 
-    <!-- Human finger: mocap; looks like a capsule r 8 mm, 56 mm tip to tip, axis = world +x,
-         so its tip (centre + 0.028 m along +x) leads when it is moved along +x. It collides
-         only through its fingertip pad, the sphere r 8 mm at the capsule's front end (body
-         frame +0.02 m along x): a capsule coaxial with the robot fingertip (the home-pose
-         approach) takes MuJoCo 2.2.2's parallel-axes branch and makes TWO coincident
-         contacts, doubling the force; sphere-capsule always makes one. -->
+    <!-- Human finger: mocap capsule r 8 mm, 56 mm tip to tip, axis world +x; it collides only
+         through its pad, the sphere r 8 mm at its front end (why: models/README.md). -->
     <body name="finger" mocap="true" pos="-1.0 -0.5 0.72463">
       <geom name="finger_visual" type="capsule" size="0.008 0.02" zaxis="1 0 0"
             contype="0" conaffinity="0" rgba="0.9 0.7 0.6 1"/>
@@ -68,12 +64,8 @@
     </body>
   </worldbody>
 
-  <!-- Explicit pair (overrides mixing; the dynamic fingertip-impactor pair is then not
-       generated twice): MuJoCo scales contact stiffness by the bodies' inverse weights, and
-       the 0.2 kg swing arm's is 13x the fingertip's, so the tissue class values would make
-       this contact ~13x too soft. Same solimp (shape) as the tissue class, stiffness and
-       damping calibrated to the Hertz impact of a rigid ball on the tissue
-       (docs/calibration.md, section 3). -->
+  <!-- Explicit fingertip-impactor pair with its own solref (why: models/README.md;
+       calibration: docs/calibration.md, section 3). -->
   <contact>
     <pair name="fingertip_impactor" geom1="fingertip" geom2="impactor" condim="4"
           friction="1 1 0.005 0.0001 0.0001"

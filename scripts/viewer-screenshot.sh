@@ -5,7 +5,7 @@
 #
 # Why the web viewer: the native viewer under Xvfb shows a black window (llvmpipe);
 # the wasm web viewer in headless Chromium (SwiftShader) renders fine, but needs
-# ~45-60 s after page load before it has drawn (see shared notes, rerun-0.36.md),
+# ~45-60 s after page load before it has drawn (measured on this 2-core machine),
 # and it then ingests the ~30 MiB recording slowly: about 7 s of sim_time per
 # minute of waiting (50 s wait -> data up to ~7 s, 150 s -> ~15 s), so the default
 # wait is long enough for the whole run (~20 s of sim_time).

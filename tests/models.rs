@@ -1,5 +1,5 @@
 //! The MJCF models under `models/` (see `models/README.md`): they load without warnings in
-//! MuJoCo 2.2.2, the LWR4+ matches the kinematic/limit table of `notes/lwr4plus.md`, the home
+//! MuJoCo 2.2.2, the LWR4+ matches the kinematic/limit table of `models/lwr4plus/README.md`, the home
 //! keyframe is the paper's task pose, every model holds its pose for 60 s under gravity
 //! compensation, and the touch objects are parked clear of the robot but reach the fingertip
 //! along its outward normal from the documented approach poses.
@@ -31,7 +31,7 @@ fn xml_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
-/// notes/lwr4plus.md: joint limits (deg) and torque limits (N·m) of A1..A7.
+/// models/lwr4plus/README.md: joint limits (deg) and torque limits (N·m) of A1..A7.
 const LIMIT_DEG: [f64; 7] = [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 170.0];
 const TORQUE_NM: [f64; 7] = [176.0, 176.0, 100.0, 100.0, 100.0, 38.0, 38.0];
 /// Joint axes in the parent frame (URDF: z, −y, z, y, z, −y, z).

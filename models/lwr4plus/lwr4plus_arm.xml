@@ -4,7 +4,7 @@
   its own keyframe, since a keyframe must hold every qpos of the model that loads it).
   MuJoCo 2.2.2. Sources and approximations: models/lwr4plus/README.md.
   Kinematics/limits: CentroEPiaggio/kuka-lwr lwr_description/model/kuka_lwr.urdf.xacro.
-  Masses: base 2.0, links 1-5 2.35 kg, wrist (link 6) 1.1 kg, link 7 0.25 kg (notes/lwr4plus.md);
+  Masses: base 2.0, links 1-5 2.35 kg, wrist (link 6) 1.1 kg, link 7 0.25 kg (KUKA's LWR4+ data, README.md);
   CoM offsets and box inertias from the same URDF; link 7 inertia = solid cylinder r 0.04 m, h 0.05 m.
   Collision bit plan (models/README.md): 1 environment, 2 arm, 4 fingertip, 8 touch objects.
 -->

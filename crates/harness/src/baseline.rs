@@ -45,6 +45,8 @@ pub const PINV_DAMPING_M: f64 = 1e-3;
 /// What the baseline does when it detects a collision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[derive(strum::IntoStaticStr)]
+#[strum(serialize_all = "snake_case")]
 pub enum Reaction {
     /// Hold the current position (q_d := q) with K*.
     Stop,
@@ -53,12 +55,9 @@ pub enum Reaction {
 }
 
 impl Reaction {
-    /// JSON name.
+    /// JSON name (`stop`, `retract`).
     pub fn name(self) -> &'static str {
-        match self {
-            Reaction::Stop => "stop",
-            Reaction::Retract => "retract",
-        }
+        self.into()
     }
 }
 

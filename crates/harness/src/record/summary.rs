@@ -183,4 +183,27 @@ mod tests {
             .to_string();
         assert!(e.contains("3 is not a thermal class number"), "{e}");
     }
+
+    #[test]
+    fn status_kind_and_reaction_name_are_their_json_tags() {
+        use crate::baseline::Reaction;
+        for status in [
+            Status::Completed,
+            Status::Diverged {
+                t: 1.0,
+                reason: "NaN".into(),
+            },
+            Status::Failed {
+                t: 1.0,
+                message: "m".into(),
+            },
+            Status::Interrupted { t: 1.0, signal: 2 },
+        ] {
+            let json = serde_json::to_value(&status).unwrap();
+            assert_eq!(json["kind"], status.kind(), "{json}");
+        }
+        for r in [Reaction::Stop, Reaction::Retract] {
+            assert_eq!(serde_json::to_value(r).unwrap(), r.name());
+        }
+    }
 }

@@ -39,6 +39,8 @@ use crate::thermal::ThermalSensor;
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
+#[derive(strum::IntoStaticStr)]
+#[strum(serialize_all = "snake_case")]
 pub enum Status {
     Completed,
     /// NaN/∞ in state or torque, or MuJoCo's BADQACC warning.
@@ -61,12 +63,7 @@ pub enum Status {
 impl Status {
     /// The serialized `kind` tag: `completed`, `diverged`, `failed` or `interrupted`.
     pub fn kind(&self) -> &'static str {
-        match self {
-            Status::Completed => "completed",
-            Status::Diverged { .. } => "diverged",
-            Status::Failed { .. } => "failed",
-            Status::Interrupted { .. } => "interrupted",
-        }
+        self.into()
     }
 }
 
