@@ -4,4 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
+# The Rerun CLI for the live-stream tests (a real gRPC receiver, rrd compare/verify).
+ARNS_RERUN="$(bash scripts/setup-rerun.sh)"
+export ARNS_RERUN
 cargo test --release --workspace --all-targets --no-fail-fast "$@"

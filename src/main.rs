@@ -49,6 +49,8 @@ enum Command {
         /// Write the run summary as JSON.
         #[arg(long, value_name = "PATH")]
         summary: Option<PathBuf>,
+        #[command(flatten)]
+        live: commands::live::LiveArgs,
     },
     /// List the embedded scenarios.
     List,
@@ -146,8 +148,37 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             no_rrd,
             csv,
             summary,
-        } => run_command(&scenario, rrd, no_rrd, csv, summary),
+            live,
+        } => run_command(&scenario, rrd, no_rrd, csv, summary, &live),
     }
+}
+
+/// The Rerun recorder of a run: to the `.rrd` file, the live target, or both.
+fn rerun_recorder(
+    prep: &Prepared,
+    rrd_path: Option<&Path>,
+    live: Option<arns_rerun::live::LiveTarget>,
+) -> Result<arns_rerun::RerunRecorder, Failure> {
+    let meta = arns_rerun::RecordingMeta {
+        scenario_name: prep.scenario.name.clone(),
+        scenario_json: serde_json::to_string_pretty(&prep.scenario).map_err(runtime)?,
+        program_version: env!("CARGO_PKG_VERSION").to_owned(),
+        mujoco_version: mujoco::version_string(),
+        timestep_s: prep.scenario.timestep_s,
+        joint_names: prep.joint_names.clone(),
+    };
+    let scene = arns_rerun::SceneGeometry::from_model(&prep.model);
+    let dest = arns_rerun::Destination {
+        file: rrd_path,
+        live,
+    };
+    arns_rerun::RerunRecorder::create_to(&dest, &meta, &scene, 60.0).map_err(|e| {
+        let what = rrd_path.map_or_else(
+            || "--connect".to_owned(),
+            |p| format!("--rrd {}", p.display()),
+        );
+        bad_input(anyhow::Error::new(e).context(what))
+    })
 }
 
 /// Fail early if `path` cannot be created (missing or read-only directory).
@@ -187,7 +218,9 @@ fn run_command(
     no_rrd: bool,
     csv: Option<PathBuf>,
     summary_path: Option<PathBuf>,
+    live: &commands::live::LiveArgs,
 ) -> Result<u8, Failure> {
+    let pace_factor = live.pace_factor()?;
     let loaded = CATALOG.load_scenario(scenario).map_err(bad_input)?;
     let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
     let rrd_path = if no_rrd {
@@ -213,6 +246,9 @@ fn run_command(
         }
     }
 
+    // Before any file exists: an unreachable viewer is bad input and leaves nothing behind.
+    let live_target = live.target(&prep.scenario.name)?;
+
     // Registered before any trace file exists, so none is left as `.partial`.
     let signal = commands::interrupt_flag()?;
 
@@ -225,17 +261,9 @@ fn run_command(
         ),
         None => None,
     };
-    if let Some(p) = &rrd_path {
-        let meta = arns_rerun::RecordingMeta {
-            scenario_name: prep.scenario.name.clone(),
-            scenario_json: serde_json::to_string_pretty(&prep.scenario).map_err(runtime)?,
-            program_version: env!("CARGO_PKG_VERSION").to_owned(),
-            mujoco_version: mujoco::version_string(),
-            timestep_s: prep.scenario.timestep_s,
-            joint_names: prep.joint_names.clone(),
-        };
-        let scene = arns_rerun::SceneGeometry::from_model(&prep.model);
-        let rec = match arns_rerun::RerunRecorder::create(p, &meta, &scene, 60.0) {
+    let mut live_handle = None;
+    if rrd_path.is_some() || live_target.is_some() {
+        let rec = match rerun_recorder(&prep, rrd_path.as_deref(), live_target) {
             Ok(rec) => rec,
             Err(e) => {
                 // Nothing has run: leave no CSV behind either (a failed removal of the empty
@@ -243,13 +271,13 @@ fn run_command(
                 if let Some(c) = csv_rec.take() {
                     let _ = c.discard();
                 }
-                return Err(bad_input(
-                    anyhow::Error::new(e).context(format!("--rrd {}", p.display())),
-                ));
+                return Err(e);
             }
         };
+        live_handle = rec.live_handle();
         recorders.push(Box::new(rec));
     }
+    let mut pace = commands::live::Pace::new(pace_factor, prep.scenario.duration_s);
 
     let mut sinks: Vec<&mut dyn Recorder> = recorders
         .iter_mut()
@@ -258,6 +286,7 @@ fn run_command(
     if let Some(c) = csv_rec.as_mut() {
         sinks.push(c);
     }
+    sinks.push(&mut pace);
     let opts = RunOptions {
         interrupt: Some(&signal),
     };
@@ -266,6 +295,7 @@ fn run_command(
         .map_err(runtime)?;
     drop(sinks);
     drop(recorders);
+    commands::live::report(&pace, live_handle.as_ref());
 
     if let Some(p) = &summary_path {
         let text = serde_json::to_string_pretty(&summary).map_err(runtime)?;

@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod figures;
+pub mod live;
 pub mod replay;
 pub mod sweep;
 

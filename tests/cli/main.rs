@@ -10,6 +10,7 @@ mod common;
 mod basics;
 mod compare;
 mod figures;
+mod live;
 mod reliability;
 mod replay;
 mod sweep;

@@ -51,6 +51,7 @@ use harness::record::{
 mod from_model;
 mod groups;
 mod layout;
+pub mod live;
 pub mod readback;
 mod scene;
 mod statics;
@@ -165,11 +166,70 @@ pub fn recording_id_for(meta: &RecordingMeta) -> String {
     format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
 }
 
-/// Writes a run to a `.rrd` file. See the module docs for what the file holds.
+/// Where a recording goes: a `.rrd` file, a live viewer, or both (one stream, two sinks).
+#[derive(Debug, Clone, Default)]
+pub struct Destination<'a> {
+    /// The `.rrd` file (deterministic recording id).
+    pub file: Option<&'a Path>,
+    /// A viewer or server to stream to (its own recording id).
+    pub live: Option<live::LiveTarget>,
+}
+
+/// Simulated time per batch when streaming live: the viewer updates ten times per simulated
+/// second.
+pub const LIVE_BATCH_S: f64 = 0.1;
+
+/// The recording stream to `dest` (file, live, or both), and the live stream's counters.
+fn open_stream(
+    dest: &Destination<'_>,
+    meta: &RecordingMeta,
+) -> Result<(RecordingStream, Option<live::LiveHandle>), RecordError> {
+    use ::rerun::sink::{FileSink, LogSink};
+    let builder = RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(recording_id_for(meta))
+        .enabled(true)
+        // Rows sent with `log` (static data, properties, events) are cut into chunks only
+        // where this recorder flushes (end of `create`, each batch send with pending
+        // events, `finish`), not on the batcher's 200 ms timer: identical runs give
+        // identical chunks, so `rerun rrd compare` accepts them.
+        .batcher_config(::rerun::log::ChunkBatcherConfig::NEVER)
+        .with_blueprint(layout::blueprint());
+    let (live_sink, live) = match &dest.live {
+        Some(target) => {
+            let (sink, handle) = live::LiveSink::new(target);
+            (Some(sink), Some(handle))
+        }
+        None => (None, None),
+    };
+    let stream = match (dest.file, live_sink) {
+        (Some(path), None) => builder.save(path)?,
+        (Some(path), Some(sink)) => {
+            let file = FileSink::new(path).map_err(RecordingStreamError::from)?;
+            let sinks: Vec<Box<dyn LogSink>> = vec![Box::new(file), Box::new(sink)];
+            builder.set_sinks(sinks)?
+        }
+        (None, Some(sink)) => {
+            let sinks: Vec<Box<dyn LogSink>> = vec![Box::new(sink)];
+            builder.set_sinks(sinks)?
+        }
+        (None, None) => {
+            return Err(RecordError::Invalid {
+                what: "a recording needs a file or a live target".into(),
+            })
+        }
+    };
+    Ok((stream, live))
+}
+
+/// Writes a run to a `.rrd` file and/or a live viewer. See the module docs for what a
+/// recording holds.
 #[derive(Debug)]
 pub struct RerunRecorder {
     /// `None` once finished.
     stream: Option<RecordingStream>,
+    /// Steps per batch send.
+    batch_steps: usize,
+    live: Option<live::LiveHandle>,
     n_joints: usize,
     /// Body ids (into `xpos`/`xquat`) and entity paths, in scene order.
     body_ids: Vec<usize>,
@@ -197,6 +257,21 @@ impl RerunRecorder {
         scene: &SceneGeometry,
         pose_rate_hz: f64,
     ) -> Result<Self, RecordError> {
+        let dest = Destination {
+            file: Some(path),
+            live: None,
+        };
+        Self::create_to(&dest, meta, scene, pose_rate_hz)
+    }
+
+    /// As [`RerunRecorder::create`], to a file, a live target or both. Batches are
+    /// [`BATCH_STEPS`] steps for a file alone, [`LIVE_BATCH_S`] of simulated time when live.
+    pub fn create_to(
+        dest: &Destination<'_>,
+        meta: &RecordingMeta,
+        scene: &SceneGeometry,
+        pose_rate_hz: f64,
+    ) -> Result<Self, RecordError> {
         if !(pose_rate_hz.is_finite() && pose_rate_hz > 0.0) {
             return Err(RecordError::Invalid {
                 what: format!("pose_rate_hz = {pose_rate_hz}"),
@@ -207,16 +282,12 @@ impl RerunRecorder {
                 what: format!("timestep_s = {}", meta.timestep_s),
             });
         }
-        let stream = RecordingStreamBuilder::new(APPLICATION_ID)
-            .recording_id(recording_id_for(meta))
-            .enabled(true)
-            // Rows sent with `log` (static data, properties, events) are cut into chunks only
-            // where this recorder flushes (end of `create`, each batch send with pending
-            // events, `finish`), not on the batcher's 200 ms timer: identical runs give
-            // identical chunks, so `rerun rrd compare` accepts them.
-            .batcher_config(::rerun::log::ChunkBatcherConfig::NEVER)
-            .with_blueprint(layout::blueprint())
-            .save(path)?;
+        let (stream, live) = open_stream(dest, meta)?;
+        let batch_steps = if live.is_some() {
+            ((LIVE_BATCH_S / meta.timestep_s).round() as usize).clamp(1, BATCH_STEPS)
+        } else {
+            BATCH_STEPS
+        };
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
 
@@ -254,21 +325,23 @@ impl RerunRecorder {
         })?;
 
         // Capacities: everything that can accumulate between two flushes.
-        let poses_per_batch = ((BATCH_STEPS as f64 * meta.timestep_s * pose_rate_hz).ceil()
+        let poses_per_batch = ((batch_steps as f64 * meta.timestep_s * pose_rate_hz).ceil()
             as usize)
-            .clamp(1, BATCH_STEPS)
+            .clamp(1, batch_steps)
             + 1;
         let contact_cap = poses_per_batch + 16;
         let nb = scene.bodies.len();
         let groups = groups
             .into_iter()
             .map(|g| Group {
-                values: Vec::with_capacity(BATCH_STEPS * g.fields.len()),
+                values: Vec::with_capacity(batch_steps * g.fields.len()),
                 ..g
             })
             .collect();
         Ok(Self {
             stream: Some(stream),
+            batch_steps,
+            live,
             n_joints: meta.joint_names.len(),
             body_ids: scene.bodies.iter().map(|b| b.body_id).collect(),
             body_paths: scene
@@ -279,8 +352,8 @@ impl RerunRecorder {
             pose_rate_hz,
             next_pose_index: 0,
             in_contact: false,
-            steps: Vec::with_capacity(BATCH_STEPS),
-            times: Vec::with_capacity(BATCH_STEPS),
+            steps: Vec::with_capacity(batch_steps),
+            times: Vec::with_capacity(batch_steps),
             groups,
             poses: PoseBuffer {
                 steps: Vec::with_capacity(poses_per_batch),
@@ -305,6 +378,17 @@ impl RerunRecorder {
             ],
             events_pending: false,
         })
+    }
+
+    /// What the live stream delivered (`None` without one). Final once the recorder is
+    /// finished: finishing waits for the stream to hand its queue to the viewer.
+    pub fn live_report(&self) -> Option<live::LiveReport> {
+        self.live.as_ref().map(live::LiveHandle::report)
+    }
+
+    /// A handle on the live stream's counters that outlives the recorder.
+    pub fn live_handle(&self) -> Option<live::LiveHandle> {
+        self.live.clone()
     }
 
     fn stream(&self) -> Result<&RecordingStream, RecordError> {
@@ -364,7 +448,7 @@ impl RerunRecorder {
         }
         self.in_contact = rec.contact.is_some();
 
-        let full = self.steps.len() >= BATCH_STEPS
+        let full = self.steps.len() >= self.batch_steps
             || self.poses.steps.len() == self.poses.steps.capacity()
             || self.contact.steps.len() == self.contact.steps.capacity()
             || self
