@@ -16,6 +16,13 @@ fn rerun_cli() -> Command {
     Command::new(std::env::var("ARNS_RERUN").unwrap_or_else(|_| "rerun".into()))
 }
 
+/// A scratch directory (removed with the guard) and a free port.
+fn setup(name: &str) -> (tempfile::TempDir, std::path::PathBuf, u16) {
+    let guard = common::scratch(name);
+    let dir = guard.path().to_path_buf();
+    (guard, dir, free_port())
+}
+
 /// A TCP port nothing listens on right now.
 fn free_port() -> u16 {
     let l = TcpListener::bind("127.0.0.1:0").expect("bind");
@@ -58,15 +65,27 @@ fn stop(mut child: Child) {
     let _ = child.wait();
 }
 
+/// Runs the Rerun CLI in `dir` and asserts it succeeds (its stderr, shortened, otherwise).
+fn rerun_ok(dir: &Path, args: &[&str]) {
+    let o = rerun_cli()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run the Rerun CLI");
+    let err: String = String::from_utf8_lossy(&o.stderr)
+        .chars()
+        .take(2000)
+        .collect();
+    assert!(o.status.success(), "rerun {}: {err}", args.join(" "));
+}
+
 fn url(port: u16) -> String {
     format!("--connect=rerun+http://127.0.0.1:{port}/proxy")
 }
 
 #[test]
 fn a_live_receiver_saves_what_the_rrd_file_holds() {
-    let dir_guard = common::scratch("live-receiver");
-    let dir = dir_guard.path().to_path_buf();
-    let port = free_port();
+    let (_guard, dir, port) = setup("live-receiver");
     let rx = receiver(port, &dir.join("live.rrd"));
     // 8× real time: 3 s of wall clock for the 24 s run.
     let o = common::run_in(
@@ -88,36 +107,16 @@ fn a_live_receiver_saves_what_the_rrd_file_holds() {
         "{err}"
     );
     assert!(!err.contains("warning"), "{err}");
-    let cmp = rerun_cli()
-        .args(["rrd", "compare", "--unordered", "live.rrd", "file.rrd"])
-        .current_dir(&dir)
-        .output()
-        .expect("rerun rrd compare");
-    assert!(
-        cmp.status.success(),
-        "live.rrd differs from file.rrd: {}",
-        String::from_utf8_lossy(&cmp.stderr)
-            .chars()
-            .take(2000)
-            .collect::<String>()
+    rerun_ok(
+        &dir,
+        &["rrd", "compare", "--unordered", "live.rrd", "file.rrd"],
     );
-    let verify = rerun_cli()
-        .args(["rrd", "verify", "file.rrd"])
-        .current_dir(&dir)
-        .output()
-        .expect("rerun rrd verify");
-    assert!(
-        verify.status.success(),
-        "{}",
-        String::from_utf8_lossy(&verify.stderr)
-    );
+    rerun_ok(&dir, &["rrd", "verify", "file.rrd"]);
 }
 
 #[test]
 fn a_receiver_killed_mid_run_costs_a_warning_not_the_run() {
-    let dir_guard = common::scratch("live-killed");
-    let dir = dir_guard.path().to_path_buf();
-    let port = free_port();
+    let (_guard, dir, port) = setup("live-killed");
     let mut rx = receiver(port, &dir.join("live.rrd"));
     // 24 s at 4× real time: 6 s; the receiver dies after 1.5 s.
     let run = common::spawn_in(
@@ -154,23 +153,12 @@ fn a_receiver_killed_mid_run_costs_a_warning_not_the_run() {
     );
     let (_, rows) = common::read_csv_f64(&dir.join("t.csv"));
     assert_eq!(rows.len(), 24_000, "CSV complete");
-    let verify = rerun_cli()
-        .args(["rrd", "verify", "file.rrd"])
-        .current_dir(&dir)
-        .output()
-        .expect("rerun rrd verify");
-    assert!(
-        verify.status.success(),
-        "{}",
-        String::from_utf8_lossy(&verify.stderr)
-    );
+    rerun_ok(&dir, &["rrd", "verify", "file.rrd"]);
 }
 
 #[test]
 fn an_unreachable_url_is_bad_input_before_anything_runs() {
-    let dir_guard = common::scratch("live-unreachable");
-    let dir = dir_guard.path().to_path_buf();
-    let port = free_port();
+    let (_guard, dir, port) = setup("live-unreachable");
     let start = Instant::now();
     let o = common::run_in(&["run", "finger-press", &url(port), "--csv", "t.csv"], &dir);
     let err = stderr(&o);

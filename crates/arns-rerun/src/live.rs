@@ -156,22 +156,12 @@ struct Counters {
 }
 
 /// A [`LogSink`] that never blocks: see the module doc.
+#[derive(Debug)]
 pub struct LiveSink {
     tx: Mutex<Option<SyncSender<LogMsg>>>,
     done: Mutex<Option<Receiver<()>>>,
     counters: Arc<Counters>,
     recording_id: String,
-    url: String,
-}
-
-impl std::fmt::Debug for LiveSink {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LiveSink")
-            .field("url", &self.url)
-            .field("recording_id", &self.recording_id)
-            .field("counters", &self.counters)
-            .finish_non_exhaustive()
-    }
 }
 
 /// A handle on a [`LiveSink`]'s counters that outlives the sink (the stream owns the sink).
@@ -220,7 +210,6 @@ impl LiveSink {
             done: Mutex::new(Some(done_rx)),
             counters,
             recording_id: target.recording_id.clone(),
-            url: target.url.clone(),
         };
         (sink, handle)
     }
