@@ -247,7 +247,7 @@ fn run_command(
     }
 
     // Before any file exists: an unreachable viewer is bad input and leaves nothing behind.
-    let live_target = live.target(&prep.scenario.name)?;
+    let live_target = live.target(&prep.scenario.name, pace_factor)?;
 
     // Registered before any trace file exists, so none is left as `.partial`.
     let signal = commands::interrupt_flag()?;

@@ -70,7 +70,7 @@ impl LiveArgs {
 
     /// Starts a viewer if asked, then probes the URL: unreachable is bad input (exit 2),
     /// before any file exists.
-    pub fn target(&self, scenario: &str) -> Result<Option<LiveTarget>, Failure> {
+    pub fn target(&self, scenario: &str, factor: f64) -> Result<Option<LiveTarget>, Failure> {
         let url = match (&self.connect, self.spawn) {
             (Some(url), _) => url.clone(),
             (None, true) => spawn_viewer()?,
@@ -87,7 +87,7 @@ impl LiveArgs {
         }
         let target = LiveTarget::new(&url, id)
             .map_err(|e| bad_input(anyhow::Error::new(e).context("--connect")))?;
-        Ok(Some(target))
+        Ok(Some(target.paced(factor)))
     }
 }
 

@@ -8,36 +8,43 @@ use ::rerun::blueprint::{
 use super::{ENTITY_EVENTS, TIMELINE_SIM_TIME};
 
 /// 3D view on the left; on the right, stacked: spiking state, contact, pain lanes, joints q/q_d,
-/// stiffness, torques, and at the bottom the event log beside thermal/safety/pain-class scalars.
-/// The contact group's three series differ by ~10⁷ in scale (m, N, Pa), so its slot holds one
-/// tab per series (force first) instead of one unreadable plot.
+/// stiffness, torques, and at the bottom the event log beside one tab each for the class
+/// numbers, T_AC and the saturation count. Quantities of different units and scales never
+/// share an axis: the contact group's three series differ by ~10⁷ (m, N, Pa) and T_AC
+/// (~1700 counts) would flatten the classes (1–4), so each has its own tab; every title names
+/// its unit.
 pub(super) fn blueprint() -> Blueprint {
     let ts = |name: &str, origin: &str| -> ContainerLike {
         TimeSeriesView::new(name).with_origin(origin).into()
     };
     let right = Vertical::new([
-        ts("Spiking state", "signals/spikes"),
+        ts(
+            "Spiking state p, r, r_eff (count), r_v (count/s), ξ (–)",
+            "signals/spikes",
+        ),
         Tabs::new([
             ts("Contact force (N)", "signals/contact/force_n"),
             ts("Contact depth (m)", "signals/contact/depth_m"),
             ts("Contact stress (Pa)", "signals/contact/stress_pa"),
         ])
         .into(),
-        StateTimelineView::new("Pain classes")
+        StateTimelineView::new("Pain classes: mechanical I–IV, thermal normal/hot")
             .with_origin("pain")
             .into(),
-        ts("Joints q / q_d (rad)", "signals/joints"),
-        ts("Stiffness K_d", "signals/stiffness"),
-        ts("Torques τ_ff / τ (N·m)", "signals/torque"),
+        ts("Joints q / q_d (rad; m for a slider)", "signals/joints"),
+        ts(
+            "Stiffness K_d (N·m/rad; N/m for a slider)",
+            "signals/stiffness",
+        ),
+        ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
         Horizontal::new([
             TextLogView::new("Events").with_origin(ENTITY_EVENTS).into(),
-            TimeSeriesView::new("Thermal, safety, pain class")
-                .with_contents([
-                    "+ signals/thermal/**",
-                    "+ signals/safety/**",
-                    "+ signals/pain/**",
-                ])
-                .into(),
+            Tabs::new([
+                ts("Class number (pain 1–4, thermal 1–2)", "signals/pain"),
+                ts("Thermal signal T_AC (count)", "signals/thermal"),
+                ts("Saturated joints (count)", "signals/safety"),
+            ])
+            .into(),
         ])
         .into(),
     ])

@@ -175,9 +175,19 @@ pub struct Destination<'a> {
     pub live: Option<live::LiveTarget>,
 }
 
-/// Simulated time per batch when streaming live: the viewer updates ten times per simulated
-/// second.
+/// Simulated time per batch when streaming live at real time: the viewer updates ten times
+/// per second ([`live::LiveTarget::paced`] scales it with the pacing factor).
 pub const LIVE_BATCH_S: f64 = 0.1;
+
+/// Steps per batch: [`BATCH_STEPS`] for a file, the live target's batch time otherwise.
+fn batch_steps(dest: &Destination<'_>, timestep_s: f64) -> usize {
+    match &dest.live {
+        Some(target) if target.batch_s.is_finite() => {
+            ((target.batch_s / timestep_s).round() as usize).clamp(1, BATCH_STEPS)
+        }
+        _ => BATCH_STEPS,
+    }
+}
 
 /// The recording stream to `dest` (file, live, or both), and the live stream's counters.
 fn open_stream(
@@ -283,11 +293,7 @@ impl RerunRecorder {
             });
         }
         let (stream, live) = open_stream(dest, meta)?;
-        let batch_steps = if live.is_some() {
-            ((LIVE_BATCH_S / meta.timestep_s).round() as usize).clamp(1, BATCH_STEPS)
-        } else {
-            BATCH_STEPS
-        };
+        let batch_steps = batch_steps(dest, meta.timestep_s);
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
 

@@ -66,7 +66,7 @@ pub fn spawn_viewer() -> Result<String, LiveError> {
 }
 
 /// A probed live target.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LiveTarget {
     /// The proxy URL, as given.
     pub url: String,
@@ -74,6 +74,10 @@ pub struct LiveTarget {
     pub uri: ProxyUri,
     /// The recording id of the live stream.
     pub recording_id: String,
+    /// Simulated time per batch, s: the viewer gets new data every `batch_s` of simulated
+    /// time ([`crate::LIVE_BATCH_S`] by default; the recorder never batches more than
+    /// [`crate::BATCH_STEPS`] steps).
+    pub batch_s: f64,
 }
 
 impl LiveTarget {
@@ -83,7 +87,20 @@ impl LiveTarget {
             url: url.to_owned(),
             uri: probe(url)?,
             recording_id,
+            batch_s: crate::LIVE_BATCH_S,
         })
+    }
+
+    /// Batches that keep the viewer's updates at [`crate::LIVE_BATCH_S`] of wall-clock time
+    /// for a run paced at `factor` × real time; an unpaced run (`factor` 0) sends the file's
+    /// batches, since a viewer cannot follow it anyway and fewer, larger messages keep up.
+    pub fn paced(mut self, factor: f64) -> Self {
+        self.batch_s = if factor > 0.0 {
+            crate::LIVE_BATCH_S * factor
+        } else {
+            f64::INFINITY
+        };
+        self
     }
 }
 
