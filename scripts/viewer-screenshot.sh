@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Screenshot of the Rerun 0.36 web viewer showing a real `finger-press` recording.
+# Screenshot of the Rerun 0.36 web viewer showing a real recording (SCENARIO, default
+# finger-press).
 # Run from the repo root, as root, on Debian bookworm:  scripts/viewer-screenshot.sh
-# Writes docs/figures/viewer-finger-press.png (1600x1000).
+# Writes docs/figures/viewer-$SCENARIO.png (1600x1000).
 #
 # Why the web viewer: the native viewer under Xvfb shows a black window (llvmpipe);
 # the wasm web viewer in headless Chromium (SwiftShader) renders fine, but needs
@@ -16,7 +17,8 @@ set -euo pipefail
 WAIT_S=${WAIT_S:-230}
 WEB_PORT=${WEB_PORT:-9090}
 GRPC_PORT=${GRPC_PORT:-9877}
-OUT_PNG=${OUT_PNG:-docs/figures/viewer-finger-press.png}
+SCENARIO=${SCENARIO:-finger-press}
+OUT_PNG=${OUT_PNG:-docs/figures/viewer-$SCENARIO.png}
 [ -f Cargo.toml ] || { echo "viewer-screenshot: run from the repo root" >&2; exit 1; }
 start=$(date +%s)
 
@@ -45,19 +47,24 @@ if [ ${#need[@]} -gt 0 ]; then
   apt-get install -y -qq "${need[@]}"
 fi
 
-echo "viewer-screenshot: pip install rerun-sdk==0.36.* (venv in $tmp)" >&2
-python3 -m venv "$tmp/venv"
-"$tmp/venv/bin/pip" install -q "rerun-sdk==0.36.*"
-RERUN="$tmp/venv/bin/rerun"
+# The Rerun binary itself, not the PyPI wrapper script (which runs it as a child process that
+# a kill of the wrapper would leave serving the ports, to be screenshotted by the next run).
+RERUN=$(bash scripts/setup-rerun.sh)
+for port in "$WEB_PORT" "$GRPC_PORT"; do
+  if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then
+    echo "viewer-screenshot: port $port is in use (an old viewer?); stop it or set WEB_PORT/GRPC_PORT" >&2
+    exit 1
+  fi
+done
 
 echo "viewer-screenshot: npm install playwright-core" >&2
 mkdir -p "$tmp/pw"
 (cd "$tmp/pw" && npm init -y >/dev/null && npm install --silent --no-audit --no-fund playwright-core >/dev/null)
 
 # --- 2. recording ---------------------------------------------------------
-rrd="$tmp/finger-press.rrd"
-echo "viewer-screenshot: recording finger-press" >&2
-cargo run --release -- run finger-press --rrd "$rrd"
+rrd="$tmp/$SCENARIO.rrd"
+echo "viewer-screenshot: recording $SCENARIO" >&2
+cargo run --release -- run "$SCENARIO" --rrd "$rrd"
 [ -s "$rrd" ] || { echo "viewer-screenshot: no recording at $rrd" >&2; exit 1; }
 
 # --- 3. serve it (127.0.0.1 only) -----------------------------------------

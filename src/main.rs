@@ -153,6 +153,28 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
     }
 }
 
+/// The body of the first tissue geom and its parent (the 3D close-up's subject), unless the
+/// parent is the world.
+fn tissue_bodies(prep: &Prepared) -> Vec<String> {
+    use mujoco::ObjType;
+    let m = &prep.model;
+    let Some(geom) = prep
+        .scenario
+        .robot
+        .tissue_geoms
+        .first()
+        .and_then(|g| m.name_to_id(ObjType::Geom, g))
+    else {
+        return Vec::new();
+    };
+    let body = m.geom_body(geom);
+    [body, m.body_parent(body)]
+        .into_iter()
+        .filter(|&b| b != 0)
+        .filter_map(|b| m.id_to_name(ObjType::Body, b).map(str::to_owned))
+        .collect()
+}
+
 /// The Rerun recorder of a run: to the `.rrd` file, the live target, or both.
 fn rerun_recorder(
     prep: &Prepared,
@@ -167,7 +189,8 @@ fn rerun_recorder(
         timestep_s: prep.scenario.timestep_s,
         joint_names: prep.joint_names.clone(),
     };
-    let scene = arns_rerun::SceneGeometry::from_model(&prep.model);
+    let mut scene = arns_rerun::SceneGeometry::from_model(&prep.model);
+    scene.focus = tissue_bodies(prep);
     let dest = arns_rerun::Destination {
         file: rrd_path,
         live,

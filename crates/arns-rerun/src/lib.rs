@@ -39,9 +39,8 @@ use std::path::Path;
 
 use ::rerun::{
     components::InterpolationMode, AnyValues, Arrows3D, Color, EntityPath, Points3D,
-    RecordingStream, RecordingStreamBuilder, RecordingStreamError, Scalars, SerializationError,
-    SeriesLines, StateChange, StateConfiguration, TextLog, TimeColumn, Transform3D,
-    ViewCoordinates,
+    RecordingStream, RecordingStreamError, Scalars, SerializationError, SeriesLines, StateChange,
+    StateConfiguration, TextLog, TimeColumn, Transform3D, ViewCoordinates,
 };
 
 use harness::record::{
@@ -54,9 +53,13 @@ mod layout;
 pub mod live;
 pub mod readback;
 mod scene;
+mod sinks;
 mod statics;
 
 pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
+pub use sinks::{recording_id_for, Destination, LIVE_BATCH_S};
+
+use sinks::{batch_steps, open_stream};
 
 use groups::{make_groups, ContactBuffer, Group, LaneBuffer, PoseBuffer};
 use statics::{log_lane_configs, run_property, write_properties};
@@ -76,6 +79,8 @@ pub const ENTITY_THERMAL_CLASS: &str = "signals/pain/thermal_class";
 pub const ENTITY_PAIN_LANE: &str = "pain/mechanical";
 pub const ENTITY_THERMAL_LANE: &str = "pain/thermal";
 pub const ENTITY_EVENTS: &str = "events";
+/// Parent of the contact point and force arrow.
+pub const ENTITY_CONTACT: &str = "world/contact";
 pub const ENTITY_CONTACT_POINT: &str = "world/contact/point";
 pub const ENTITY_CONTACT_FORCE: &str = "world/contact/force";
 /// Spiking-state group entity; its instances are [`GROUP_SPIKES`], in that order.
@@ -143,94 +148,6 @@ impl From<RecordError> for std::io::Error {
     }
 }
 
-/// FNV-1a, 64 bit: a hash that is stable across Rust versions and platforms.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
-/// The deterministic recording id: `<scenario name>-<fnv1a64 of the resolved JSON, hex>`.
-pub fn recording_id_for(meta: &RecordingMeta) -> String {
-    let name: String = meta
-        .scenario_name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
-}
-
-/// Where a recording goes: a `.rrd` file, a live viewer, or both (one stream, two sinks).
-#[derive(Debug, Clone, Default)]
-pub struct Destination<'a> {
-    /// The `.rrd` file (deterministic recording id).
-    pub file: Option<&'a Path>,
-    /// A viewer or server to stream to (its own recording id).
-    pub live: Option<live::LiveTarget>,
-}
-
-/// Simulated time per batch when streaming live at real time: the viewer updates ten times
-/// per second ([`live::LiveTarget::paced`] scales it with the pacing factor).
-pub const LIVE_BATCH_S: f64 = 0.1;
-
-/// Steps per batch: [`BATCH_STEPS`] for a file, the live target's batch time otherwise.
-fn batch_steps(dest: &Destination<'_>, timestep_s: f64) -> usize {
-    match &dest.live {
-        Some(target) if target.batch_s.is_finite() => {
-            ((target.batch_s / timestep_s).round() as usize).clamp(1, BATCH_STEPS)
-        }
-        _ => BATCH_STEPS,
-    }
-}
-
-/// The recording stream to `dest` (file, live, or both), and the live stream's counters.
-fn open_stream(
-    dest: &Destination<'_>,
-    meta: &RecordingMeta,
-) -> Result<(RecordingStream, Option<live::LiveHandle>), RecordError> {
-    use ::rerun::sink::{FileSink, LogSink};
-    let builder = RecordingStreamBuilder::new(APPLICATION_ID)
-        .recording_id(recording_id_for(meta))
-        .enabled(true)
-        // Rows sent with `log` (static data, properties, events) are cut into chunks only
-        // where this recorder flushes (end of `create`, each batch send with pending
-        // events, `finish`), not on the batcher's 200 ms timer: identical runs give
-        // identical chunks, so `rerun rrd compare` accepts them.
-        .batcher_config(::rerun::log::ChunkBatcherConfig::NEVER)
-        .with_blueprint(layout::blueprint());
-    let (live_sink, live) = match &dest.live {
-        Some(target) => {
-            let (sink, handle) = live::LiveSink::new(target);
-            (Some(sink), Some(handle))
-        }
-        None => (None, None),
-    };
-    let stream = match (dest.file, live_sink) {
-        (Some(path), None) => builder.save(path)?,
-        (Some(path), Some(sink)) => {
-            let file = FileSink::new(path).map_err(RecordingStreamError::from)?;
-            let sinks: Vec<Box<dyn LogSink>> = vec![Box::new(file), Box::new(sink)];
-            builder.set_sinks(sinks)?
-        }
-        (None, Some(sink)) => {
-            let sinks: Vec<Box<dyn LogSink>> = vec![Box::new(sink)];
-            builder.set_sinks(sinks)?
-        }
-        (None, None) => {
-            return Err(RecordError::Invalid {
-                what: "a recording needs a file or a live target".into(),
-            })
-        }
-    };
-    Ok((stream, live))
-}
-
 /// Writes a run to a `.rrd` file and/or a live viewer. See the module docs for what a
 /// recording holds.
 #[derive(Debug)]
@@ -292,7 +209,7 @@ impl RerunRecorder {
                 what: format!("timestep_s = {}", meta.timestep_s),
             });
         }
-        let (stream, live) = open_stream(dest, meta)?;
+        let (stream, live) = open_stream(dest, meta, &scene.focus)?;
         let batch_steps = batch_steps(dest, meta.timestep_s);
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);

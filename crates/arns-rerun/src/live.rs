@@ -302,3 +302,44 @@ impl Drop for LiveSink {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn target() -> LiveTarget {
+        LiveTarget {
+            url: DEFAULT_CONNECT_URL.into(),
+            uri: ProxyUri::from_str(DEFAULT_CONNECT_URL).unwrap(),
+            recording_id: "r".into(),
+            batch_s: crate::LIVE_BATCH_S,
+        }
+    }
+
+    #[test]
+    fn live_batches_are_a_tenth_of_a_wall_clock_second_and_unpaced_runs_use_the_files() {
+        assert_eq!(target().batch_s, 0.1);
+        assert!((target().paced(8.0).batch_s - 0.8).abs() < 1e-12);
+        assert!((target().paced(0.5).batch_s - 0.05).abs() < 1e-12);
+        assert!(target().paced(0.0).batch_s.is_infinite());
+    }
+
+    #[test]
+    fn urls_that_are_not_rerun_proxies_are_refused_and_closed_ports_unreachable() {
+        let e = probe("localhost:9876").unwrap_err().to_string();
+        assert!(e.contains("not a Rerun gRPC URL"), "{e}");
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        let start = Instant::now();
+        let e = probe(&url).unwrap_err();
+        assert!(matches!(e, LiveError::Unreachable { .. }), "{e}");
+        assert!(start.elapsed() <= PROBE_TIMEOUT + Duration::from_millis(500));
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        assert!(probe(&format!("rerun+http://127.0.0.1:{port}/proxy")).is_ok());
+    }
+}

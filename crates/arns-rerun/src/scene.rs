@@ -55,6 +55,9 @@ pub struct BodyGeoms {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneGeometry {
     pub bodies: Vec<BodyGeoms>,
+    /// Bodies the 3D view opens on in close-up, with the contact (the tissue's body and its
+    /// parent link); empty: the whole scene only.
+    pub focus: Vec<String>,
 }
 
 impl SceneGeometry {
@@ -210,7 +213,10 @@ pub(crate) fn assemble(body_names: Vec<String>, raw: Vec<RawGeom>) -> SceneGeome
         }
     }
     bodies.retain(|b| !b.geoms.is_empty());
-    SceneGeometry { bodies }
+    SceneGeometry {
+        bodies,
+        focus: Vec::new(),
+    }
 }
 
 #[cfg(test)]

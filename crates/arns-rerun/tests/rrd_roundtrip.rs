@@ -72,7 +72,10 @@ fn scene() -> SceneGeometry {
             geoms: geoms.into(),
         })
         .collect();
-    SceneGeometry { bodies }
+    SceneGeometry {
+        bodies,
+        focus: vec![BODIES[2].into()],
+    }
 }
 
 /// Hand-made mechanical class sequence: I for 0.5 s, II, III, then IV from 1.5 s.
@@ -499,6 +502,7 @@ fn overhead_per_step() {
         ..meta()
     };
     let scene = SceneGeometry {
+        focus: Vec::new(),
         bodies: (1..=8)
             .map(|b| BodyGeoms {
                 body_id: b,
