@@ -1,11 +1,12 @@
 //! Streaming a recording to a running viewer or server over gRPC, without ever holding up the
 //! simulation or the `.rrd` file.
 //!
-//! Rerun's own [`GrpcSink`] blocks its caller when its queue is full or the viewer is gone,
+//! Rerun's own `GrpcSink` blocks its caller when its queue is full or the viewer is gone,
 //! and a multi-sink stream sends to its sinks in turn, so a slow or vanished viewer would
 //! stall the file and the loop. [`LiveSink`] puts a bounded queue in front of it: `send`
 //! only tries to enqueue and counts what it had to drop; a worker thread forwards the queue to
-//! the gRPC sink (and is the only thread that may block on it). Messages of the recording
+//! a gRPC client (and is the only thread that may block on it); the stream is sent
+//! uncompressed. Messages of the recording
 //! store are re-addressed to the live recording id, so that re-running a scenario into an
 //! open viewer gives a second recording instead of merging into the first, while the file
 //! keeps its deterministic id.
@@ -17,9 +18,11 @@ use std::sync::mpsc::{Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use ::rerun::external::re_grpc_client::write::{Client, ClientConnectionState, Options};
+use ::rerun::external::re_log_encoding::Compression;
 use ::rerun::external::re_log_types::{LogMsg, StoreKind};
 use ::rerun::external::re_uri::ProxyUri;
-use ::rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
+use ::rerun::sink::{LogSink, SinkFlushError};
 
 /// The URL `--connect` uses when none is given: a viewer or `rerun --serve-grpc` on this machine.
 pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
@@ -213,7 +216,13 @@ impl LiveSink {
         std::thread::Builder::new()
             .name("arns-live".into())
             .spawn(move || {
-                forward(&rx, &GrpcSink::new(uri), &worker_counters);
+                // Uncompressed: the viewer runs on this machine or its network, and LZ4 would
+                // cost the simulating machine about as much again as the file's compression.
+                let options = Options {
+                    compression: Compression::Off,
+                    ..Options::default()
+                };
+                forward(&rx, &Client::new(uri, options), &worker_counters);
                 let _ = done_tx.send(());
             })
             .ok();
@@ -236,16 +245,16 @@ impl LiveSink {
     }
 }
 
-/// The worker: forwards queued messages to the gRPC sink until the queue closes; once the
+/// The worker: forwards queued messages to the gRPC client until the queue closes; once the
 /// connection is gone, counts the rest as dropped. Then flushes what the client holds.
-fn forward(rx: &Receiver<LogMsg>, grpc: &GrpcSink, counters: &Counters) {
+fn forward(rx: &Receiver<LogMsg>, grpc: &Client, counters: &Counters) {
     for msg in rx {
-        if let GrpcSinkConnectionState::Disconnected(_) = grpc.status() {
+        if let ClientConnectionState::Disconnected(_) = grpc.status() {
             counters.lost.store(true, Ordering::Relaxed);
             counters.dropped.fetch_add(1, Ordering::Relaxed);
             continue;
         }
-        grpc.send(msg);
+        grpc.send_blocking(msg);
         counters.sent.fetch_add(1, Ordering::Relaxed);
     }
     if grpc.flush_blocking(FLUSH_TIMEOUT).is_err() {
