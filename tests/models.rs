@@ -65,7 +65,7 @@ fn every_model_file_loads_without_warning() {
 }
 
 #[test]
-fn lwr4plus_joints_limits_and_actuators_match_the_notes_table() {
+fn lwr4plus_joints_limits_and_actuators_match_the_model_readme_table() {
     let m = load("lwr4plus/lwr4plus.xml");
     assert_eq!((m.nq(), m.nv(), m.nu(), m.njnt()), (7, 7, 7, 7));
     assert_eq!(m.timestep(), 0.001);
