@@ -73,7 +73,8 @@ impl LiveArgs {
     pub fn target(&self, scenario: &str, factor: f64) -> Result<Option<LiveTarget>, Failure> {
         let url = match (&self.connect, self.spawn) {
             (Some(url), _) => url.clone(),
-            (None, true) => spawn_viewer()?,
+            (None, true) => live::spawn_viewer()
+                .map_err(|e| bad_input(anyhow::Error::new(e).context("--spawn")))?,
             (None, false) => return Ok(None),
         };
         let id = self
@@ -89,10 +90,6 @@ impl LiveArgs {
             .map_err(|e| bad_input(anyhow::Error::new(e).context("--connect")))?;
         Ok(Some(target.paced(factor)))
     }
-}
-
-fn spawn_viewer() -> Result<String, Failure> {
-    live::spawn_viewer().map_err(|e| bad_input(anyhow::Error::new(e).context("--spawn")))
 }
 
 /// Paces the run to the wall clock (FACTOR simulated seconds per wall second) and shows a
@@ -148,6 +145,9 @@ impl Pace {
     }
 
     fn draw(&mut self, start: Instant, r: &StepRecord<'_>) {
+        if !self.bar_wanted {
+            return;
+        }
         let now = Instant::now();
         if self
             .last_draw
@@ -157,7 +157,7 @@ impl Pace {
         }
         self.last_draw = Some(now);
         let wall = (now - start).as_secs_f64();
-        if self.bar.is_none() && self.bar_wanted && wall >= 1.0 {
+        if self.bar.is_none() && wall >= 1.0 {
             let bar = ProgressBar::with_draw_target(
                 Some((self.duration_s * 1e3).round() as u64),
                 ProgressDrawTarget::stderr(),
@@ -194,6 +194,10 @@ fn progress_text(
 
 impl Recorder for Pace {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
+        // Neither pacing nor a bar (the usual non-terminal, unpaced run): nothing per step.
+        if self.factor == 0.0 && !self.bar_wanted {
+            return Ok(());
+        }
         let start = *self.start.get_or_insert_with(|| {
             self.t0 = r.t_s;
             Instant::now()

@@ -303,13 +303,9 @@ impl RerunRecorder {
         })
     }
 
-    /// What the live stream delivered (`None` without one). Final once the recorder is
-    /// finished: finishing waits for the stream to hand its queue to the viewer.
-    pub fn live_report(&self) -> Option<live::LiveReport> {
-        self.live.as_ref().map(live::LiveHandle::report)
-    }
-
-    /// A handle on the live stream's counters that outlives the recorder.
+    /// A handle on the live stream's counters (`None` without one) that outlives the
+    /// recorder; its report is final once the recorder is finished, since finishing waits for
+    /// the stream to hand its queue to the viewer.
     pub fn live_handle(&self) -> Option<live::LiveHandle> {
         self.live.clone()
     }

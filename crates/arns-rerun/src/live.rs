@@ -178,7 +178,9 @@ struct Counters {
 /// A [`LogSink`] that never blocks: see the module doc.
 #[derive(Debug)]
 pub struct LiveSink {
-    tx: Mutex<Option<SyncSender<LogMsg>>>,
+    /// `None` once dropped (closes the queue).
+    tx: Option<SyncSender<LogMsg>>,
+    /// The worker's end signal (a `Receiver` is not `Sync`, a sink must be).
     done: Mutex<Option<Receiver<()>>>,
     counters: Arc<Counters>,
     recording_id: String,
@@ -232,7 +234,7 @@ impl LiveSink {
             recording_id: target.recording_id.clone(),
         };
         let sink = LiveSink {
-            tx: Mutex::new(Some(tx)),
+            tx: Some(tx),
             done: Mutex::new(Some(done_rx)),
             counters,
             recording_id: target.recording_id.clone(),
@@ -271,12 +273,8 @@ impl LogSink for LiveSink {
                 .with_recording_id(self.recording_id.clone());
             msg.set_store_id(id);
         }
-        let guard = self
-            .tx
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
         // Full (the viewer is slow) or closed (the worker has stopped): drop and count.
-        let sent = guard.as_ref().is_some_and(|tx| tx.try_send(msg).is_ok());
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.try_send(msg).is_ok());
         if !sent {
             self.drop_one();
         }
@@ -293,15 +291,10 @@ impl Drop for LiveSink {
     /// Closes the queue and gives the worker [`FLUSH_TIMEOUT`] to forward the rest and flush;
     /// a worker still blocked on a vanished viewer after that is left to the process exit.
     fn drop(&mut self) {
-        drop(
-            self.tx
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .take(),
-        );
+        drop(self.tx.take());
         let done = self
             .done
-            .lock()
+            .get_mut()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
             .take();
         if let Some(done) = done {
