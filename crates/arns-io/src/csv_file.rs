@@ -157,16 +157,21 @@ impl NumberTable {
     }
 }
 
+/// `N fields, the header has M` for a row of another length than the header.
+fn unequal_lengths(e: &csv::Error) -> Option<String> {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => Some(format!("{len} fields, the header has {expected_len}")),
+        _ => None,
+    }
+}
+
 fn table_error(file: &str, e: &csv::Error) -> TableError {
     let at = e
         .position()
         .map_or_else(String::new, |p| format!("line {}: ", p.line()));
-    let what = match e.kind() {
-        csv::ErrorKind::UnequalLengths {
-            expected_len, len, ..
-        } => format!("{len} fields, the header has {expected_len}"),
-        _ => e.to_string(),
-    };
+    let what = unequal_lengths(e).unwrap_or_else(|| e.to_string());
     TableError {
         file: file.to_owned(),
         message: format!("{at}{what}"),
@@ -174,13 +179,11 @@ fn table_error(file: &str, e: &csv::Error) -> TableError {
 }
 
 fn into_io(e: csv::Error) -> std::io::Error {
+    if let Some(what) = unequal_lengths(&e) {
+        return std::io::Error::other(format!("CSV row with {what}"));
+    }
     match e.into_kind() {
         csv::ErrorKind::Io(e) => e,
-        csv::ErrorKind::UnequalLengths {
-            expected_len, len, ..
-        } => std::io::Error::other(format!(
-            "CSV row with {len} fields, the header has {expected_len}"
-        )),
         other => std::io::Error::other(format!("CSV: {other:?}")),
     }
 }

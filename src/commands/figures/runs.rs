@@ -101,32 +101,40 @@ pub(super) fn jobs() -> anyhow::Result<(Vec<Job>, Gains)> {
         k_k,
         k_acc,
     };
+    // Figs. 7 and 8: the gain and the recovery acceleration each scaled by the family's factors.
+    let families = [
+        (
+            "fig7",
+            &f7,
+            k_q,
+            q_acc,
+            ("k_q", "p"),
+            "q_recovery_accel_rad_per_s2",
+        ),
+        (
+            "fig8",
+            &f8,
+            k_k,
+            k_acc,
+            ("k_k", "xi"),
+            "k_relax_accel_nm_per_rad_s2",
+        ),
+    ];
     let mut seen = std::collections::BTreeSet::new();
     for m in FAMILY {
-        for (kq, acc) in [(k_q * m, q_acc), (k_q, q_acc * m)] {
-            let key = format!("fig7/{kq:e}/{acc:e}");
-            if seen.insert(key.clone()) {
-                jobs.push(Job {
-                    key,
-                    loaded: variant(&f7, |v| {
-                        set_classes(v, "k_q", "p", kq)?;
-                        set_classes(v, "", "q_recovery_accel_rad_per_s2", acc)
-                    })?,
-                    joints: one.clone(),
-                });
-            }
-        }
-        for (kk, acc) in [(k_k * m, k_acc), (k_k, k_acc * m)] {
-            let key = format!("fig8/{kk:e}/{acc:e}");
-            if seen.insert(key.clone()) {
-                jobs.push(Job {
-                    key,
-                    loaded: variant(&f8, |v| {
-                        set_classes(v, "k_k", "xi", kk)?;
-                        set_classes(v, "", "k_relax_accel_nm_per_rad_s2", acc)
-                    })?,
-                    joints: one.clone(),
-                });
+        for &(fig, base, gain, accel, (vector, channel), accel_field) in &families {
+            for (g, acc) in [(gain * m, accel), (gain, accel * m)] {
+                let key = format!("{fig}/{g:e}/{acc:e}");
+                if seen.insert(key.clone()) {
+                    jobs.push(Job {
+                        key,
+                        loaded: variant(base, |v| {
+                            set_classes(v, vector, channel, g)?;
+                            set_classes(v, "", accel_field, acc)
+                        })?,
+                        joints: one.clone(),
+                    });
+                }
             }
         }
     }
