@@ -43,6 +43,16 @@ enum Command {
         /// Do not write a Rerun recording.
         #[arg(long)]
         no_rrd: bool,
+        /// Compression of the recording's messages: off (faster, ~3.1 GB per simulated hour
+        /// of finger-press) or lz4 (~0.9 GB per hour, ~12 % more instructions per step).
+        #[arg(
+            long,
+            value_name = "off|lz4",
+            default_value = "off",
+            value_parser = ["off", "lz4"],
+            conflicts_with = "no_rrd"
+        )]
+        rrd_compression: String,
         /// Write a CSV trace, one row per control step.
         #[arg(long, value_name = "PATH")]
         csv: Option<PathBuf>,
@@ -146,10 +156,23 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             scenario,
             rrd,
             no_rrd,
+            rrd_compression,
             csv,
             summary,
             live,
-        } => run_command(&scenario, rrd, no_rrd, csv, summary, &live),
+        } => {
+            let compression = if rrd_compression == "lz4" {
+                arns_rerun::FileCompression::Lz4
+            } else {
+                arns_rerun::FileCompression::Off
+            };
+            let rrd = if no_rrd {
+                None
+            } else {
+                Some((rrd, compression))
+            };
+            run_command(&scenario, rrd, csv, summary, &live)
+        }
     }
 }
 
@@ -175,12 +198,11 @@ fn tissue_bodies(prep: &Prepared) -> Vec<String> {
         .collect()
 }
 
-/// The Rerun recorder of a run: to the `.rrd` file, the live target, or both.
-fn rerun_recorder(
+/// What a Rerun recording says about a prepared run (properties), and its scene (geometry,
+/// 3D close-up on the tissue).
+pub(crate) fn recording_meta_scene(
     prep: &Prepared,
-    rrd_path: Option<&Path>,
-    live: Option<arns_rerun::live::LiveTarget>,
-) -> Result<arns_rerun::RerunRecorder, Failure> {
+) -> Result<(arns_rerun::RecordingMeta, arns_rerun::SceneGeometry), Failure> {
     let meta = arns_rerun::RecordingMeta {
         scenario_name: prep.scenario.name.clone(),
         scenario_json: serde_json::to_string_pretty(&prep.scenario).map_err(runtime)?,
@@ -191,11 +213,23 @@ fn rerun_recorder(
     };
     let mut scene = arns_rerun::SceneGeometry::from_model(&prep.model);
     scene.focus = tissue_bodies(prep);
+    Ok((meta, scene))
+}
+
+/// The Rerun recorder of a run: to the `.rrd` file, the live target, or both.
+fn rerun_recorder(
+    prep: &Prepared,
+    rrd_path: Option<&Path>,
+    compression: arns_rerun::FileCompression,
+    live: Option<arns_rerun::live::LiveTarget>,
+) -> Result<arns_rerun::RerunRecorder, Failure> {
+    let (meta, scene) = recording_meta_scene(prep)?;
     let dest = arns_rerun::Destination {
         file: rrd_path,
         live,
+        compression,
     };
-    arns_rerun::RerunRecorder::create_to(&dest, &meta, &scene, 60.0).map_err(|e| {
+    arns_rerun::RerunRecorder::create_to(&dest, &meta, &scene, POSE_RATE_HZ).map_err(|e| {
         let what = rrd_path.map_or_else(
             || "--connect".to_owned(),
             |p| format!("--rrd {}", p.display()),
@@ -203,6 +237,10 @@ fn rerun_recorder(
         bad_input(anyhow::Error::new(e).context(what))
     })
 }
+
+/// Rate of the bodies' poses in a recording, Hz: 60 frames per simulated second, as a
+/// display refreshes, while the signals keep every 1 ms step.
+pub(crate) const POSE_RATE_HZ: f64 = 60.0;
 
 /// Fail early if `path` cannot be created (missing or read-only directory).
 pub(crate) fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
@@ -235,10 +273,11 @@ pub(crate) fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `arns run`; `rrd`: `None` for `--no-rrd`, else the `--rrd` path (or the default) and its
+/// compression.
 fn run_command(
     scenario: &str,
-    rrd: Option<PathBuf>,
-    no_rrd: bool,
+    rrd: Option<(Option<PathBuf>, arns_rerun::FileCompression)>,
     csv: Option<PathBuf>,
     summary_path: Option<PathBuf>,
     live: &commands::live::LiveArgs,
@@ -246,11 +285,10 @@ fn run_command(
     let pace_factor = live.pace_factor()?;
     let loaded = CATALOG.load_scenario(scenario).map_err(bad_input)?;
     let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
-    let rrd_path = if no_rrd {
-        None
-    } else {
-        Some(rrd.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name))))
-    };
+    let compression = rrd.as_ref().map(|r| r.1).unwrap_or_default();
+    let rrd_path = rrd.map(|(path, _)| {
+        path.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", prep.scenario.name)))
+    });
     let outputs = [
         (&rrd_path, "--rrd"),
         (&csv, "--csv"),
@@ -286,7 +324,7 @@ fn run_command(
     };
     let mut live_handle = None;
     if rrd_path.is_some() || live_target.is_some() {
-        let rec = match rerun_recorder(&prep, rrd_path.as_deref(), live_target) {
+        let rec = match rerun_recorder(&prep, rrd_path.as_deref(), compression, live_target) {
             Ok(rec) => rec,
             Err(e) => {
                 // Nothing has run: leave no CSV behind either (a failed removal of the empty

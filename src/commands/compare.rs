@@ -6,6 +6,11 @@
 //! CSV files after they are written (see [`Metrics::from_csv`] for the definitions), so it can
 //! be recomputed from them.
 //!
+//! With `--connect`/`--spawn` the two runs are stepped in lockstep
+//! ([`harness::run::run_lockstep`]) and streamed as one live recording with `arns/…` and
+//! `baseline/…` subtrees, shown side by side ([`arns_rerun::RerunRecorder::create_side_by_side`]);
+//! the files and the table are the same as without.
+//!
 //! Exit codes: 0 both runs completed, 1 a run failed (diverged, MuJoCo error, I/O; the table
 //! is still written from the traces kept), 2 bad input (scenario, model, output directory).
 
@@ -24,6 +29,7 @@ use harness::scenario::ControllerKind;
 use harness::simulation::Status;
 use serde::Serialize;
 
+use super::live::{LiveArgs, Pace};
 use super::{bad_input, dir_name, runtime, Failure};
 use crate::CATALOG;
 
@@ -47,13 +53,17 @@ max_i |q_i(k) − q_i(k−1)| / T_s < 0.01 rad/s (q_task = the qd_i of the first
 none if the run ends in contact, has no contact, or never settles
   final state           aRNS: pain class of the last row; baseline: task (last qd = q_task), \
 returning (qd moved in the last step), else stopped (reaction stop) / holding (retract)
-Exit codes: 0 both runs completed, 1 a run failed, 2 bad input.")]
+With --connect or --spawn the two simulations are stepped in lockstep and streamed as one \
+live recording, arns/… and baseline/… side by side (the files are the same).
+Exit codes: 0 both runs completed, 1 a run failed, 2 bad input (also: viewer unreachable).")]
 pub struct Args {
     /// Scenario file (JSON) or embedded scenario name (see `arns list`).
     pub scenario: String,
     /// Output directory [default: compare-<scenario name>/].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub live: LiveArgs,
 }
 
 /// One row of the table, computed from one CSV trace.
@@ -273,9 +283,7 @@ fn run_one(
     csv: &Path,
     opts: &RunOptions<'_>,
 ) -> Result<(Status, PathBuf), Failure> {
-    let mut rec = CsvRecorder::create(csv, prep.n_joints())
-        .with_context(|| format!("{}", csv.display()))
-        .map_err(bad_input)?;
+    let mut rec = csv_recorder(prep, csv)?;
     let summary = {
         let mut sinks: [&mut dyn Recorder; 1] = [&mut rec];
         run::run(prep, &mut sinks, opts)
@@ -283,6 +291,132 @@ fn run_one(
             .map_err(runtime)?
     };
     Ok((summary.status, rec.final_path().to_path_buf()))
+}
+
+fn csv_recorder(prep: &Prepared, csv: &Path) -> Result<CsvRecorder, Failure> {
+    CsvRecorder::create(csv, prep.n_joints())
+        .with_context(|| format!("{}", csv.display()))
+        .map_err(bad_input)
+}
+
+/// The runs `(label, prep)` stepped in lockstep into their CSVs and one side-by-side live
+/// recording (one root entity per label), paced by `pace`; each run's status and final CSV.
+fn run_live(
+    runs: &[(&str, &Prepared)],
+    out: &Path,
+    target: arns_rerun::live::LiveTarget,
+    mut pace: Pace,
+    opts: &RunOptions<'_>,
+) -> Result<Vec<(Status, PathBuf)>, Failure> {
+    let described = runs
+        .iter()
+        .map(|(_, prep)| crate::recording_meta_scene(prep))
+        .collect::<Result<Vec<_>, _>>()?;
+    let parts: Vec<arns_rerun::Part<'_>> = runs
+        .iter()
+        .zip(&described)
+        .map(|((label, _), (meta, scene))| arns_rerun::Part {
+            root: label,
+            meta,
+            scene,
+        })
+        .collect();
+    let mut csvs = runs
+        .iter()
+        .map(|(label, prep)| csv_recorder(prep, &out.join(format!("{label}.csv"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    let dest = arns_rerun::Destination {
+        live: Some(target),
+        ..arns_rerun::Destination::default()
+    };
+    let name = format!("compare-{}", runs[0].1.scenario.name);
+    let mut recorders = match arns_rerun::RerunRecorder::create_side_by_side(
+        &dest,
+        &name,
+        &parts,
+        crate::POSE_RATE_HZ,
+    ) {
+        Ok(r) => r,
+        Err(e) => {
+            for c in csvs {
+                let _ = c.discard();
+            }
+            return Err(bad_input(anyhow::Error::new(e).context("--connect")));
+        }
+    };
+    let handle = recorders.first().and_then(|r| r.live_handle());
+    let summaries = {
+        let mut lockstep = Vec::with_capacity(runs.len());
+        let mut pace = Some(&mut pace);
+        for (((_, prep), csv), rec) in runs.iter().zip(&mut csvs).zip(&mut recorders) {
+            let mut sinks: Vec<&mut dyn Recorder> = vec![csv, rec];
+            // One pacer: the runs advance together.
+            if let Some(p) = pace.take() {
+                sinks.push(p);
+            }
+            lockstep.push((*prep, sinks));
+        }
+        run::run_lockstep(lockstep, opts)
+            .context("writing the traces")
+            .map_err(runtime)?
+    };
+    drop(recorders);
+    super::live::report(&pace, handle.as_ref());
+    Ok(summaries
+        .into_iter()
+        .zip(&csvs)
+        .map(|(s, c)| (s.status, c.final_path().to_path_buf()))
+        .collect())
+}
+
+/// The runs `(label, prep)` one after the other into their CSVs; an interrupted run is the
+/// last (the next is not started). Each run's status and final CSV.
+fn run_in_turn(
+    runs: &[(&str, &Prepared)],
+    out: &Path,
+    opts: &RunOptions<'_>,
+) -> Result<Vec<(Status, PathBuf)>, Failure> {
+    let mut results = Vec::with_capacity(runs.len());
+    for (label, prep) in runs {
+        let result = run_one(prep, &out.join(format!("{label}.csv")), opts)?;
+        let stop = matches!(result.0, Status::Interrupted { .. });
+        results.push(result);
+        if stop {
+            break;
+        }
+    }
+    Ok(results)
+}
+
+/// Writes `compare.json` and `compare.md` into `out`; returns the table.
+fn write_report(out: &Path, report: &Report) -> Result<String, Failure> {
+    let (name, dt) = (&report.scenario, report.timestep_s);
+    let t = table(&report.rows);
+    let b = &report.baseline;
+    let mut md = format!(
+        "# aRNS vs. baseline: {name}\n\nBaseline: threshold reflex, force > {} N or ‖J_cᵀF‖ > {} N·m → {} \
+         (retract {} m), return after {} s without contact over {} s. Traces: arns.csv, baseline.csv \
+         (T_s = {dt} s).\n\n{t}\n",
+        b.force_threshold_n,
+        b.torque_threshold_nm,
+        b.reaction.name(),
+        b.retract_m,
+        b.hold_s,
+        b.return_s,
+    );
+    md.push_str(
+        "Time to return: from the first row after the last contact row until, from then on, \
+         max_i |q_i − q_task,i| < 0.1° and max_i |Δq_i|/T_s < 0.01 rad/s (q_task = first row's qd); \
+         — = no contact, in contact at the end, or not settled by the end.\n",
+    );
+    let json = serde_json::to_string_pretty(&report).map_err(runtime)?;
+    arns_io::atomic::write(&out.join("compare.json"), (json + "\n").as_bytes())
+        .with_context(|| format!("{}", out.join("compare.json").display()))
+        .map_err(runtime)?;
+    arns_io::atomic::write(&out.join("compare.md"), md.as_bytes())
+        .with_context(|| format!("{}", out.join("compare.md").display()))
+        .map_err(runtime)?;
+    Ok(t)
 }
 
 /// Entry point.
@@ -317,32 +451,50 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     crate::check_writable(&out.join("compare.json"), "--out")?;
 
     // SIGINT/SIGTERM stop the running simulation at a step boundary (its CSV is kept as
-    // `.incomplete`); the other is not started and no report is written.
+    // `.incomplete`); the other is not started (lockstep: stopped at the same step) and no
+    // report is written.
+    let pace_factor = args.live.pace_factor()?;
+    // Before any file exists: an unreachable viewer is bad input and leaves nothing behind.
+    let target = args.live.target(&format!("compare-{name}"), pace_factor)?;
     let signal = crate::commands::interrupt_flag()?;
     let opts = RunOptions {
         interrupt: Some(&signal),
     };
-    let mut rows = Vec::new();
-    let mut all_ok = true;
-    for (label, prep, reaction) in [
+    let runs = [
         ("arns", &prep_arns, None),
         ("baseline", &prep_base, Some(baseline_cfg.reaction)),
-    ] {
-        let (status, csv) = run_one(prep, &out.join(format!("{label}.csv")), &opts)?;
-        if let Status::Interrupted { t, signal } = &status {
+    ];
+    let results = match target {
+        Some(target) => run_live(
+            &[("arns", &prep_arns), ("baseline", &prep_base)],
+            &out,
+            target,
+            Pace::new(pace_factor, loaded.scenario.duration_s),
+            &opts,
+        )?,
+        None => run_in_turn(
+            &[("arns", &prep_arns), ("baseline", &prep_base)],
+            &out,
+            &opts,
+        )?,
+    };
+    let mut rows = Vec::new();
+    let mut all_ok = true;
+    for ((label, _, reaction), (status, csv)) in runs.iter().zip(&results) {
+        if let Status::Interrupted { t, signal } = status {
             eprintln!(
                 "{label}: interrupted at t = {t:.4} s; trace kept as {}, no comparison written",
                 csv.display()
             );
             return Ok(128 + *signal as u8);
         }
-        all_ok &= status == Status::Completed;
-        if let Status::Diverged { t, reason } = &status {
+        all_ok &= *status == Status::Completed;
+        if let Status::Diverged { t, reason } = status {
             eprintln!("{label}: diverged at t = {t:.4} s: {reason}");
-        } else if let Status::Failed { t, message } = &status {
+        } else if let Status::Failed { t, message } = status {
             eprintln!("{label}: failed at t = {t:.4} s: {message}");
         }
-        rows.push(Metrics::from_csv(label, &csv, dt, reaction, status.kind()).map_err(runtime)?);
+        rows.push(Metrics::from_csv(label, csv, dt, *reaction, status.kind()).map_err(runtime)?);
     }
 
     let report = Report {
@@ -354,31 +506,8 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         definitions: DEFINITIONS,
         rows,
     };
-    let t = table(&report.rows);
+    let t = write_report(&out, &report)?;
     let b = &baseline_cfg;
-    let mut md = format!(
-        "# aRNS vs. baseline: {name}\n\nBaseline: threshold reflex, force > {} N or ‖J_cᵀF‖ > {} N·m → {} \
-         (retract {} m), return after {} s without contact over {} s. Traces: arns.csv, baseline.csv \
-         (T_s = {dt} s).\n\n{t}\n",
-        b.force_threshold_n,
-        b.torque_threshold_nm,
-        b.reaction.name(),
-        b.retract_m,
-        b.hold_s,
-        b.return_s,
-    );
-    md.push_str(
-        "Time to return: from the first row after the last contact row until, from then on, \
-         max_i |q_i − q_task,i| < 0.1° and max_i |Δq_i|/T_s < 0.01 rad/s (q_task = first row's qd); \
-         — = no contact, in contact at the end, or not settled by the end.\n",
-    );
-    let json = serde_json::to_string_pretty(&report).map_err(runtime)?;
-    arns_io::atomic::write(&out.join("compare.json"), (json + "\n").as_bytes())
-        .with_context(|| format!("{}", out.join("compare.json").display()))
-        .map_err(runtime)?;
-    arns_io::atomic::write(&out.join("compare.md"), md.as_bytes())
-        .with_context(|| format!("{}", out.join("compare.md").display()))
-        .map_err(runtime)?;
     println!("scenario {name}: aRNS vs. baseline ({})", b.reaction.name());
     print!("{t}");
     println!(

@@ -190,3 +190,56 @@ fn an_unreachable_url_is_bad_input_before_anything_runs() {
     let left: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
     assert!(left.is_empty(), "files left: {left:?}");
 }
+
+#[test]
+fn compare_streams_both_runs_side_by_side_and_writes_the_same_files() {
+    let (_guard, dir, port) = setup("live-compare");
+    let rx = receiver(port, &dir.join("live.rrd"));
+    let o = common::run_in(
+        &[
+            "compare",
+            "repeated-impact",
+            &url(port),
+            "--realtime=0",
+            "--out",
+            "live",
+        ],
+        &dir,
+    );
+    stop(rx);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("messages streamed"), "{err}");
+    let alone = common::run_in(&["compare", "repeated-impact", "--out", "alone"], &dir);
+    assert_eq!(alone.status.code(), Some(0), "{}", stderr(&alone));
+    // Lockstep changes neither simulation: the same traces and table as one after the other.
+    for f in ["arns.csv", "baseline.csv", "compare.json", "compare.md"] {
+        let (a, b) = (dir.join("live").join(f), dir.join("alone").join(f));
+        assert!(
+            std::fs::read(&a).expect("live file") == std::fs::read(&b).expect("alone file"),
+            "{f} differs"
+        );
+    }
+    // One recording, one subtree per controller, each with every step's pain class and the
+    // 3D scene.
+    let rec = arns_rerun::readback::open(&dir.join("live.rrd")).expect("read live.rrd");
+    let (_, rows) = common::read_csv_f64(&dir.join("alone/arns.csv"));
+    for root in ["arns", "baseline"] {
+        let classes = rec.scalars(&format!("{root}/{}", arns_rerun::ENTITY_PAIN_CLASS));
+        assert_eq!(classes.len(), rows.len(), "{root}");
+        assert!(
+            rec.entity_paths()
+                .iter()
+                .any(|e| e.starts_with(&format!("{root}/world/bodies/"))),
+            "{root}: {:?}",
+            rec.entity_paths()
+        );
+    }
+    assert!(
+        !rec.entity_paths()
+            .iter()
+            .any(|e| e.starts_with("signals") || e.starts_with("world")),
+        "nothing outside the two subtrees: {:?}",
+        rec.entity_paths()
+    );
+}

@@ -1065,7 +1065,9 @@ fn sigint_stops_compare_with_exit_130_and_no_report() {
     std::fs::write(dir.join("long.json"), pretty(&v)).unwrap();
     let child = common::spawn_in(&["compare", "long.json", "--out", "cmp"], &dir);
     let start = Instant::now();
-    while std::fs::metadata(dir.join("cmp/arns.csv.partial")).map_or(0, |m| m.len()) < 100_000 {
+    // 300 kB: about 1500 rows (~200 B each), so the trace kept has more than 1000 rows however
+    // late the signal lands.
+    while std::fs::metadata(dir.join("cmp/arns.csv.partial")).map_or(0, |m| m.len()) < 300_000 {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "compare never started writing"

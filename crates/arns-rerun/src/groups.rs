@@ -76,11 +76,9 @@ pub(crate) struct Group {
     pub(crate) values: Vec<f64>,
 }
 
-/// Buffered pose samples (all bodies share one time column).
+/// Buffered pose samples, per body (their index: `RerunRecorder::pose_rows`).
 #[derive(Debug)]
 pub(crate) struct PoseBuffer {
-    pub(crate) steps: Vec<i64>,
-    pub(crate) times: Vec<f64>,
     /// Per body in scene order.
     pub(crate) translations: Vec<Vec<[f32; 3]>>,
     pub(crate) quaternions: Vec<Vec<::rerun::Quaternion>>,
@@ -107,9 +105,9 @@ pub(crate) struct LaneBuffer {
 }
 
 impl LaneBuffer {
-    pub(crate) fn new(path: &str) -> Self {
+    pub(crate) fn new(path: EntityPath) -> Self {
         Self {
-            path: EntityPath::from(path),
+            path,
             last: None,
             steps: Vec::with_capacity(64),
             times: Vec::with_capacity(64),
@@ -128,14 +126,16 @@ impl LaneBuffer {
     }
 }
 
-pub(crate) fn make_groups(joints: &[String]) -> Vec<Group> {
+/// The scalar groups of a recording, under `root`.
+pub(crate) fn make_groups(joints: &[String], root: &EntityPath) -> Vec<Group> {
+    let at = |p: &str| root.join(&EntityPath::from(p));
     let lighter = |c: Color| {
         let [r, g, b, a] = c.to_array();
         let up = |x: u8| ((u16::from(x) + 255) / 2) as u8;
         Color::from_unmultiplied_rgba(up(r), up(g), up(b), a)
     };
     let single = |path: &str, field, color, step_after| Group {
-        path: EntityPath::from(path),
+        path: at(path),
         names: vec![path.rsplit('/').next().unwrap_or(path).to_owned()],
         colors: vec![color],
         fields: vec![field],
@@ -145,7 +145,7 @@ pub(crate) fn make_groups(joints: &[String]) -> Vec<Group> {
     // One colour per joint across the plots; the commanded/desired member of a pair (q_d, τ)
     // is a lighter shade of its joint's colour.
     let per_joint = |path: &str, label: &str, field: fn(usize) -> Field, light: bool| Group {
-        path: EntityPath::from(path),
+        path: at(path),
         names: joints.iter().map(|j| format!("{label} {j}")).collect(),
         colors: (0..joints.len())
             .map(|j| {
@@ -162,7 +162,7 @@ pub(crate) fn make_groups(joints: &[String]) -> Vec<Group> {
     };
     let mut v = vec![
         Group {
-            path: EntityPath::from(ENTITY_SPIKES),
+            path: at(ENTITY_SPIKES),
             names: GROUP_SPIKES.iter().map(|s| (*s).to_owned()).collect(),
             colors: (0..GROUP_SPIKES.len()).map(palette).collect(),
             fields: vec![

@@ -5,7 +5,10 @@ use ::rerun::blueprint::{
     TimePanel, TimeSeriesView, Vertical,
 };
 
-use super::{SceneGeometry, ENTITY_CONTACT, ENTITY_EVENTS, TIMELINE_SIM_TIME};
+use super::{
+    SceneGeometry, ENTITY_CONTACT, ENTITY_EVENTS, ENTITY_JOINT_Q, ENTITY_PAIN_CLASS,
+    TIMELINE_SIM_TIME,
+};
 
 /// 3D view on the left; on the right, stacked: spiking state, contact, pain classes (plot, and
 /// the lanes in a second tab), joints q/q_d, stiffness, torques, and at the bottom the event
@@ -62,28 +65,86 @@ pub(super) fn blueprint(focus: &[String]) -> Blueprint {
         .into(),
     ])
     .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
-    let robot: ContainerLike = Spatial3DView::new("Robot and scene")
-        .with_origin("world")
-        .into();
-    let scene = if focus.is_empty() {
-        robot
-    } else {
-        let contents = focus
-            .iter()
-            .map(|b| format!("+ {}/**", SceneGeometry::body_entity(b)))
-            .chain([format!("+ {ENTITY_CONTACT}/**")]);
-        Tabs::new([
-            Spatial3DView::new("Tissue close-up")
-                .with_origin("world")
-                .with_contents(contents)
-                .into(),
-            robot,
-        ])
-        .into()
-    };
+    let scene = scene_views("", focus);
     let root = Horizontal::new([scene, right.into()]).with_column_shares([0.45, 0.55]);
+    finish(root.into())
+}
+
+fn finish(root: ContainerLike) -> Blueprint {
     Blueprint::new(root)
         .with_auto_views(false)
         .with_auto_layout(false)
         .with_time_panel(TimePanel::new().with_timeline(TIMELINE_SIM_TIME))
+}
+
+/// `p` under the root entity `root` (`p` itself for the empty root).
+fn under(root: &str, p: &str) -> String {
+    if root.is_empty() {
+        p.to_owned()
+    } else {
+        format!("{root}/{p}")
+    }
+}
+
+/// The 3D slot of one run under `root`: the tissue close-up of the `focus` bodies first (the
+/// default camera frames what a view holds, and the whole scene is about 2 m across against a
+/// 2 cm fingertip), then the whole robot and scene; the whole scene alone without a focus.
+fn scene_views(root: &str, focus: &[String]) -> ContainerLike {
+    let label = |what: &str| {
+        if root.is_empty() {
+            what.to_owned()
+        } else {
+            format!("{root}: {what}")
+        }
+    };
+    let world = under(root, "world");
+    let robot: ContainerLike = Spatial3DView::new(label("Robot and scene"))
+        .with_origin(world.clone())
+        .into();
+    if focus.is_empty() {
+        return robot;
+    }
+    let contents = focus
+        .iter()
+        .map(|b| {
+            format!(
+                "+ {}/**",
+                under(root, &SceneGeometry::body_entity(b).to_string())
+            )
+        })
+        .chain([format!("+ {}/**", under(root, ENTITY_CONTACT))]);
+    Tabs::new([
+        Spatial3DView::new(label("Tissue close-up"))
+            .with_origin(world)
+            .with_contents(contents)
+            .into(),
+        robot,
+    ])
+    .into()
+}
+
+/// Runs side by side (`arns compare --connect`): one column per `(root, focus)`, each with
+/// the run's 3D close-up, contact force, pain class, joints q, torques τ and its events, so the
+/// same quantity of two runs sits at the same height; the time cursor is shared.
+pub(super) fn side_by_side(columns: &[(&str, &[String])]) -> Blueprint {
+    let column = |&(root, focus): &(&str, &[String])| -> ContainerLike {
+        let ts = |name: &str, origin: &str| -> ContainerLike {
+            TimeSeriesView::new(format!("{root}: {name}"))
+                .with_origin(under(root, origin))
+                .into()
+        };
+        Vertical::new([
+            scene_views(root, focus),
+            ts("Contact force (N)", "signals/contact/force_n"),
+            ts("Pain class (1 = I … 4 = IV)", ENTITY_PAIN_CLASS),
+            ts("Joints q (rad; m for a slider)", ENTITY_JOINT_Q),
+            ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
+            TextLogView::new(format!("{root}: Events"))
+                .with_origin(under(root, ENTITY_EVENTS))
+                .into(),
+        ])
+        .with_row_shares([2.0, 1.0, 0.7, 1.0, 1.0, 0.8])
+        .into()
+    };
+    finish(Horizontal::new(columns.iter().map(column)).into())
 }

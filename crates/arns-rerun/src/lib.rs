@@ -29,9 +29,15 @@
 //! static `SeriesLines` names and colours each instance, so the viewer draws one line per
 //! instance in one plot. (One entity per group instead of one per series: far fewer chunks,
 //! row ids and time columns — the recorder's cost is mostly per row, not per value.)
-//! Per-step data is buffered in preallocated vectors and sent with `send_columns` every
-//! [`BATCH_STEPS`] steps (and in `finish`), so memory is flat in run length and the per-step
-//! path does not allocate.
+//! Per-step data is buffered in preallocated vectors and each entity is sent with
+//! `send_columns` every [`BATCH_STEPS`] steps, the entities in turn (`schedule`): the per-step
+//! path allocates only on the steps that send, and only one entity's batch is being encoded
+//! at a time. The file is written uncompressed by our own sink around Rerun's encoder (`file`
+//! explains why), with the footer `rerun rrd verify` checks.
+//!
+//! A recording can hold several runs side by side ([`RerunRecorder::create_side_by_side`],
+//! `arns compare --connect`): each run's entities under its own root (`arns/…`,
+//! `baseline/…`), one stream, one blueprint with a column per run.
 //!
 //! [`readback`] decodes a file again (tests, and comparing a run's `.rrd` with its CSV).
 
@@ -47,28 +53,37 @@ use harness::record::{
     ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass,
 };
 
+mod file;
 mod from_model;
 mod groups;
 mod layout;
 pub mod live;
 pub mod readback;
 mod scene;
+mod schedule;
+mod send;
 mod sinks;
 mod statics;
 
 pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
-pub use sinks::{recording_id_for, Destination, LIVE_BATCH_S};
+pub use sinks::{recording_id_for, Destination, FileCompression, LIVE_BATCH_S};
 
-use sinks::{batch_steps, open_stream};
+use file::FileErrors;
+use sinks::{batches, open_stream, Batches, Opened};
+
+use schedule::Staggered;
+use send::EXTRA_MEMBERS;
 
 use groups::{make_groups, ContactBuffer, Group, LaneBuffer, PoseBuffer};
 use statics::{log_lane_configs, run_property, write_properties};
 
 /// Application id of every aRNS-sim recording (the blueprint is stored under it too).
 pub const APPLICATION_ID: &str = "arns-sim";
-/// Steps buffered before one `send_columns` per entity (4 s at 1 kHz: ~270 chunks for a 24 s
-/// run; larger batches mean fewer chunks to build, encode and compress, at ~1.5 MB of buffers).
-pub const BATCH_STEPS: usize = 4000;
+/// Steps between two sends of a per-step entity in a file (16 s at 1 kHz). Rerun's file footer
+/// keeps about 4.4 KB per chunk in memory until the file is closed, and the buffers hold
+/// ~390 B per step: 16 000 steps gave the lowest peak of a 1-hour recording (50 MB; 8000:
+/// 69 MB, 32 000: 63 MB; docs/performance.md).
+pub const BATCH_STEPS: usize = 16000;
 /// Contact-force arrow length per newton of force, metres (1 cm per N).
 pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
 
@@ -148,14 +163,56 @@ impl From<RecordError> for std::io::Error {
     }
 }
 
+/// One run of a side-by-side recording ([`RerunRecorder::create_side_by_side`]): the root
+/// entity its recorder writes under, and what the run is.
+#[derive(Debug, Clone, Copy)]
+pub struct Part<'a> {
+    /// Root entity name (e.g. `arns`, `baseline`); empty only for a single-run recording.
+    pub root: &'a str,
+    pub meta: &'a RecordingMeta,
+    pub scene: &'a SceneGeometry,
+}
+
+/// Entity paths and property names of one recorder, under its root.
+#[derive(Debug)]
+struct Paths {
+    contact_point: EntityPath,
+    contact_force: EntityPath,
+    events: EntityPath,
+    property_run: String,
+}
+
+/// A recording property's name: `name` for a single run, `<root>/<name>` under a root.
+fn property_name(root: &EntityPath, name: &str) -> String {
+    if root.is_root() {
+        name.to_owned()
+    } else {
+        format!("{root}/{name}")
+    }
+}
+
+fn check_settings(meta: &RecordingMeta, pose_rate_hz: f64) -> Result<(), RecordError> {
+    if !(pose_rate_hz.is_finite() && pose_rate_hz > 0.0) {
+        return Err(RecordError::Invalid {
+            what: format!("pose_rate_hz = {pose_rate_hz}"),
+        });
+    }
+    if !(meta.timestep_s.is_finite() && meta.timestep_s > 0.0) {
+        return Err(RecordError::Invalid {
+            what: format!("timestep_s = {}", meta.timestep_s),
+        });
+    }
+    Ok(())
+}
+
 /// Writes a run to a `.rrd` file and/or a live viewer. See the module docs for what a
 /// recording holds.
 #[derive(Debug)]
 pub struct RerunRecorder {
     /// `None` once finished.
     stream: Option<RecordingStream>,
-    /// Steps per batch send.
-    batch_steps: usize,
+    /// Write errors of the `.rrd` file (shared by the recorders of one stream).
+    file_errors: Option<FileErrors>,
     live: Option<live::LiveHandle>,
     n_joints: usize,
     /// Body ids (into `xpos`/`xquat`) and entity paths, in scene order.
@@ -165,14 +222,20 @@ pub struct RerunRecorder {
     /// Index of the next 1/rate boundary at which a pose is due.
     next_pose_index: u64,
     in_contact: bool,
-    steps: Vec<i64>,
-    times: Vec<f64>,
+    /// Index and send schedule of the per-step entities: the groups (indexed members), then
+    /// the contact, the two lanes and the events (their own rows; see [`schedule`]).
+    rows: Staggered,
     groups: Vec<Group>,
+    /// Index and send schedule of the body poses, one indexed member per body.
+    pose_rows: Staggered,
     poses: PoseBuffer,
     contact: ContactBuffer,
     lanes: [LaneBuffer; 2],
-    /// Events logged (into the batcher) since the last batch send.
+    paths: Paths,
+    /// Events logged (into the batcher) since they were last cut into a chunk.
     events_pending: bool,
+    /// `send_columns` calls so far.
+    sends: u64,
 }
 
 impl RerunRecorder {
@@ -186,7 +249,7 @@ impl RerunRecorder {
     ) -> Result<Self, RecordError> {
         let dest = Destination {
             file: Some(path),
-            live: None,
+            ..Destination::default()
         };
         Self::create_to(&dest, meta, scene, pose_rate_hz)
     }
@@ -199,26 +262,101 @@ impl RerunRecorder {
         scene: &SceneGeometry,
         pose_rate_hz: f64,
     ) -> Result<Self, RecordError> {
-        if !(pose_rate_hz.is_finite() && pose_rate_hz > 0.0) {
-            return Err(RecordError::Invalid {
-                what: format!("pose_rate_hz = {pose_rate_hz}"),
-            });
-        }
-        if !(meta.timestep_s.is_finite() && meta.timestep_s > 0.0) {
-            return Err(RecordError::Invalid {
-                what: format!("timestep_s = {}", meta.timestep_s),
-            });
-        }
-        let (stream, live) = open_stream(dest, meta, &scene.focus)?;
-        let batch_steps = batch_steps(dest, meta.timestep_s);
-        stream.set_log_time_enabled(false);
-        stream.set_log_tick_enabled(false);
+        check_settings(meta, pose_rate_hz)?;
+        let opened = open_stream(
+            dest,
+            &recording_id_for(meta),
+            layout::blueprint(&scene.focus),
+        )?;
+        opened
+            .stream
+            .send_recording_name(meta.scenario_name.clone())?;
+        let part = Part {
+            root: "",
+            meta,
+            scene,
+        };
+        Self::attach(&opened, batches(dest, meta.timestep_s), &part, pose_rate_hz)
+    }
 
-        write_properties(&stream, meta, pose_rate_hz)?;
-        stream.log_static("world", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
-        scene.log_static(&stream)?;
+    /// Several runs side by side in one recording (one stream to `dest`): each part's
+    /// recorder writes under its own root entity (`<root>/world/…`, `<root>/signals/…`,
+    /// `<root>/pain/…`, `<root>/events`; properties `<root>/arns`, `<root>/run`), and the
+    /// blueprint puts the parts in columns: 3D close-up, force, pain class, joints, torques
+    /// and events of each. The runs are meant to be stepped in lockstep; every part's
+    /// time step must be the same. The recording is named `name`; its file id is
+    /// `<name>-<fnv1a64 of the parts' JSON>`.
+    pub fn create_side_by_side(
+        dest: &Destination<'_>,
+        name: &str,
+        parts: &[Part<'_>],
+        pose_rate_hz: f64,
+    ) -> Result<Vec<Self>, RecordError> {
+        let Some(first) = parts.first() else {
+            return Err(RecordError::Invalid {
+                what: "a side-by-side recording needs at least one part".into(),
+            });
+        };
+        for p in parts {
+            check_settings(p.meta, pose_rate_hz)?;
+            if p.meta.timestep_s != first.meta.timestep_s {
+                return Err(RecordError::Invalid {
+                    what: format!(
+                        "part {} has time step {} s, part {} {} s (lockstep needs one)",
+                        p.root, p.meta.timestep_s, first.root, first.meta.timestep_s
+                    ),
+                });
+            }
+            if EntityPath::from(p.root).is_root() {
+                return Err(RecordError::Invalid {
+                    what: "a side-by-side part needs a root entity name".into(),
+                });
+            }
+        }
+        let joined = RecordingMeta {
+            scenario_name: name.to_owned(),
+            scenario_json: parts
+                .iter()
+                .map(|p| p.meta.scenario_json.as_str())
+                .collect::<Vec<_>>()
+                .join("\n"),
+            ..first.meta.clone()
+        };
+        let columns: Vec<(&str, &[String])> = parts
+            .iter()
+            .map(|p| (p.root, p.scene.focus.as_slice()))
+            .collect();
+        let opened = open_stream(
+            dest,
+            &recording_id_for(&joined),
+            layout::side_by_side(&columns),
+        )?;
+        opened.stream.send_recording_name(name.to_owned())?;
+        let steps = batches(dest, first.meta.timestep_s);
+        parts
+            .iter()
+            .map(|p| Self::attach(&opened, steps, p, pose_rate_hz))
+            .collect()
+    }
 
-        let groups = make_groups(&meta.joint_names);
+    /// A recorder writing `part` under its root into `stream`: logs the static part
+    /// (properties with `complete = false`, coordinates, geometry, series styles) and ends
+    /// it with a chunk boundary.
+    fn attach(
+        opened: &Opened,
+        batches: Batches,
+        part: &Part<'_>,
+        pose_rate_hz: f64,
+    ) -> Result<Self, RecordError> {
+        let (meta, scene) = (part.meta, part.scene);
+        let stream = opened.stream.clone();
+        let root = EntityPath::from(part.root);
+        let at = |p: &str| root.join(&EntityPath::from(p));
+        write_properties(&stream, &root, meta, pose_rate_hz)?;
+        stream.log_static(at("world"), &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        scene.log_static(&stream, &root)?;
+
+        let groups = make_groups(&meta.joint_names, &root);
         for g in &groups {
             let mut style = SeriesLines::new()
                 .with_names(g.names.iter().map(String::as_str))
@@ -228,15 +366,21 @@ impl RerunRecorder {
             }
             stream.log_static(g.path.clone(), &style)?;
         }
-        log_lane_configs(&stream)?;
+        log_lane_configs(&stream, &root)?;
+        let paths = Paths {
+            contact_point: at(ENTITY_CONTACT_POINT),
+            contact_force: at(ENTITY_CONTACT_FORCE),
+            events: at(ENTITY_EVENTS),
+            property_run: property_name(&root, PROPERTY_RUN),
+        };
         stream.log_static(
-            ENTITY_CONTACT_POINT,
+            paths.contact_point.clone(),
             &Points3D::update_fields()
                 .with_radii([0.004])
                 .with_colors([Color::from_rgb(230, 30, 30)]),
         )?;
         stream.log_static(
-            ENTITY_CONTACT_FORCE,
+            paths.contact_force.clone(),
             &Arrows3D::update_fields()
                 .with_radii([0.002])
                 .with_colors([Color::from_rgb(230, 30, 30)]),
@@ -247,14 +391,17 @@ impl RerunRecorder {
             message: e.to_string(),
         })?;
 
-        // Capacities: everything that can accumulate between two flushes.
-        let poses_per_batch = ((batch_steps as f64 * meta.timestep_s * pose_rate_hz).ceil()
+        // Capacities: everything that can accumulate between two sends.
+        let batch_steps = batches.steps;
+        let pose_steps = batch_steps * batches.pose_batches;
+        let poses_per_batch = ((pose_steps as f64 * meta.timestep_s * pose_rate_hz).ceil()
             as usize)
+            .clamp(1, pose_steps);
+        let contact_cap = ((batch_steps as f64 * meta.timestep_s * pose_rate_hz).ceil() as usize)
             .clamp(1, batch_steps)
-            + 1;
-        let contact_cap = poses_per_batch + 16;
+            + 17;
         let nb = scene.bodies.len();
-        let groups = groups
+        let groups: Vec<Group> = groups
             .into_iter()
             .map(|g| Group {
                 values: Vec::with_capacity(batch_steps * g.fields.len()),
@@ -263,24 +410,22 @@ impl RerunRecorder {
             .collect();
         Ok(Self {
             stream: Some(stream),
-            batch_steps,
-            live,
+            live: opened.live.clone(),
+            file_errors: opened.file_errors.clone(),
             n_joints: meta.joint_names.len(),
             body_ids: scene.bodies.iter().map(|b| b.body_id).collect(),
             body_paths: scene
                 .bodies
                 .iter()
-                .map(|b| SceneGeometry::body_entity(&b.name))
+                .map(|b| root.join(&SceneGeometry::body_entity(&b.name)))
                 .collect(),
             pose_rate_hz,
             next_pose_index: 0,
             in_contact: false,
-            steps: Vec::with_capacity(batch_steps),
-            times: Vec::with_capacity(batch_steps),
+            rows: Staggered::new(groups.len(), EXTRA_MEMBERS, batch_steps),
             groups,
+            pose_rows: Staggered::new(nb, 0, poses_per_batch),
             poses: PoseBuffer {
-                steps: Vec::with_capacity(poses_per_batch),
-                times: Vec::with_capacity(poses_per_batch),
                 translations: (0..nb)
                     .map(|_| Vec::with_capacity(poses_per_batch))
                     .collect(),
@@ -296,10 +441,12 @@ impl RerunRecorder {
                 vectors: Vec::with_capacity(contact_cap),
             },
             lanes: [
-                LaneBuffer::new(ENTITY_PAIN_LANE),
-                LaneBuffer::new(ENTITY_THERMAL_LANE),
+                LaneBuffer::new(at(ENTITY_PAIN_LANE)),
+                LaneBuffer::new(at(ENTITY_THERMAL_LANE)),
             ],
+            paths,
             events_pending: false,
+            sends: 0,
         })
     }
 
@@ -328,8 +475,7 @@ impl RerunRecorder {
         let step = i64::try_from(rec.step).unwrap_or(i64::MAX);
         let t = rec.t_s;
 
-        self.steps.push(step);
-        self.times.push(t);
+        self.rows.push(step, t);
         for g in &mut self.groups {
             for f in &g.fields {
                 g.values.push(f.get(rec));
@@ -367,17 +513,7 @@ impl RerunRecorder {
         }
         self.in_contact = rec.contact.is_some();
 
-        let full = self.steps.len() >= self.batch_steps
-            || self.poses.steps.len() == self.poses.steps.capacity()
-            || self.contact.steps.len() == self.contact.steps.capacity()
-            || self
-                .lanes
-                .iter()
-                .any(|l| l.steps.len() == l.steps.capacity());
-        if full {
-            self.flush()?;
-        }
-        Ok(())
+        self.send_due(pose_due)
     }
 
     fn push_pose(&mut self, rec: &StepRecord<'_>, step: i64) -> Result<(), RecordError> {
@@ -392,8 +528,7 @@ impl RerunRecorder {
                 ),
             });
         }
-        self.poses.steps.push(step);
-        self.poses.times.push(rec.t_s);
+        self.pose_rows.push(step, rec.t_s);
         for (i, &b) in self.body_ids.iter().enumerate() {
             let p = &rec.xpos[3 * b..3 * b + 3];
             let q = &rec.xquat[4 * b..4 * b + 4];
@@ -403,109 +538,15 @@ impl RerunRecorder {
         Ok(())
     }
 
-    /// Sends every buffer with `send_columns` and empties it (keeping its capacity).
-    fn flush(&mut self) -> Result<(), RecordError> {
-        let stream = self.stream.as_ref().ok_or(RecordError::Finished)?;
-        let index = |steps: &[i64], times: &[f64]| {
-            [
-                TimeColumn::new_sequence(TIMELINE_STEP, steps.iter().copied()),
-                TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, times.iter().copied()),
-            ]
-        };
-
-        if !self.steps.is_empty() {
-            let cols = index(&self.steps, &self.times);
-            let rows = self.steps.len();
-            for g in &mut self.groups {
-                let n = g.fields.len();
-                stream.send_columns(
-                    g.path.clone(),
-                    cols.clone(),
-                    Scalars::new(g.values.iter().copied()).columns(std::iter::repeat_n(n, rows))?,
-                )?;
-                g.values.clear();
-            }
-            self.steps.clear();
-            self.times.clear();
-        }
-
-        if !self.poses.steps.is_empty() {
-            let cols = index(&self.poses.steps, &self.poses.times);
-            for (i, path) in self.body_paths.iter().enumerate() {
-                let tr = &mut self.poses.translations[i];
-                let qs = &mut self.poses.quaternions[i];
-                stream.send_columns(
-                    path.clone(),
-                    cols.clone(),
-                    Transform3D::update_fields()
-                        .with_many_translation(tr.iter().copied())
-                        .with_many_quaternion(qs.iter().copied())
-                        .columns_of_unit_batches()?,
-                )?;
-                tr.clear();
-                qs.clear();
-            }
-            self.poses.steps.clear();
-            self.poses.times.clear();
-        }
-
-        let c = &mut self.contact;
-        if !c.steps.is_empty() {
-            let cols = index(&c.steps, &c.times);
-            stream.send_columns(
-                ENTITY_CONTACT_POINT,
-                cols.clone(),
-                Points3D::update_fields()
-                    .with_positions(c.points.iter().copied())
-                    .columns(c.lengths.iter().copied())?,
-            )?;
-            stream.send_columns(
-                ENTITY_CONTACT_FORCE,
-                cols,
-                Arrows3D::update_fields()
-                    .with_vectors(c.vectors.iter().copied())
-                    .with_origins(c.points.iter().copied())
-                    .columns(c.lengths.iter().copied())?,
-            )?;
-            c.steps.clear();
-            c.times.clear();
-            c.lengths.clear();
-            c.points.clear();
-            c.vectors.clear();
-        }
-
-        for lane in &mut self.lanes {
-            if lane.steps.is_empty() {
-                continue;
-            }
-            stream.send_columns(
-                lane.path.clone(),
-                index(&lane.steps, &lane.times),
-                StateChange::new()
-                    .with_state(lane.states.iter().copied())
-                    .columns_of_unit_batches()?,
-            )?;
-            lane.steps.clear();
-            lane.times.clear();
-            lane.states.clear();
-        }
-
-        if self.events_pending {
-            // Cut the events logged so far into a chunk (the batcher never flushes by itself).
-            self.events_pending = false;
-            stream.flush_async().map_err(|e| RecordError::Sink {
-                message: e.to_string(),
-            })?;
-        }
-        Ok(())
-    }
-
     fn log_event(&mut self, ev: &Event) -> Result<(), RecordError> {
         let stream = self.stream()?;
         let (text, level) = event_text_and_level(&ev.kind);
         stream.set_time_sequence(TIMELINE_STEP, i64::try_from(ev.step).unwrap_or(i64::MAX));
         stream.set_duration_secs(TIMELINE_SIM_TIME, ev.t_s);
-        stream.log(ENTITY_EVENTS, &TextLog::new(text).with_level(level))?;
+        stream.log(
+            self.paths.events.clone(),
+            &TextLog::new(text).with_level(level),
+        )?;
         self.events_pending = true;
         Ok(())
     }
@@ -514,17 +555,24 @@ impl RerunRecorder {
         if self.stream.is_none() {
             return Ok(());
         }
-        let flushed = self.flush();
+        let flushed = self.send_all();
         let stream = self.stream.take().ok_or(RecordError::Finished)?;
         let marked = stream
-            .send_property(PROPERTY_RUN, &run_property(complete && flushed.is_ok()))
+            .send_property(
+                self.paths.property_run.clone(),
+                &run_property(complete && flushed.is_ok()),
+            )
             .map_err(RecordError::from);
         let written = stream.flush_blocking().map_err(|e| RecordError::Sink {
             message: e.to_string(),
         });
         // Dropping the last handle shuts the pipeline down and writes the footer.
         drop(stream);
-        flushed.and(marked).and(written)
+        let footer = match self.file_errors.as_ref().and_then(FileErrors::take) {
+            Some(message) => Err(RecordError::Sink { message }),
+            None => Ok(()),
+        };
+        flushed.and(marked).and(written).and(footer)
     }
 }
 

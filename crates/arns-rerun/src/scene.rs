@@ -78,11 +78,15 @@ impl SceneGeometry {
         super::from_model::from_model_impl(model)
     }
 
-    /// Logs every geom as a static primitive under `world/bodies/<body>/<geom>`, with its
-    /// in-body placement as a static `Transform3D` on the geom entity.
-    pub(crate) fn log_static(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+    /// Logs every geom as a static primitive under `<root>/world/bodies/<body>/<geom>`, with
+    /// its in-body placement as a static `Transform3D` on the geom entity.
+    pub(crate) fn log_static(
+        &self,
+        rec: &RecordingStream,
+        root: &EntityPath,
+    ) -> RecordingStreamResult<()> {
         for body in &self.bodies {
-            let body_path = Self::body_entity(&body.name);
+            let body_path = root.join(&Self::body_entity(&body.name));
             for geom in &body.geoms {
                 let path = body_path.join(&EntityPath::new(vec![EntityPathPart::from(
                     geom.name.as_str(),

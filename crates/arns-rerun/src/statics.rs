@@ -5,7 +5,11 @@ use super::*;
 
 /// The lane of a channel: its classes' names, in order, as states and labels, and a colour
 /// each.
-fn log_lane<C>(stream: &RecordingStream, entity: &str, colors: &[u32]) -> Result<(), RecordError>
+fn log_lane<C>(
+    stream: &RecordingStream,
+    entity: EntityPath,
+    colors: &[u32],
+) -> Result<(), RecordError>
 where
     C: strum::VariantArray + Copy + Into<&'static str>,
 {
@@ -18,22 +22,27 @@ where
     Ok(())
 }
 
-pub(crate) fn log_lane_configs(stream: &RecordingStream) -> Result<(), RecordError> {
+pub(crate) fn log_lane_configs(
+    stream: &RecordingStream,
+    root: &EntityPath,
+) -> Result<(), RecordError> {
+    let at = |p: &str| root.join(&EntityPath::from(p));
     // Green → yellow → orange → red; thermal green → red.
     let pain = [0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF];
-    log_lane::<PainClass>(stream, ENTITY_PAIN_LANE, &pain)?;
-    log_lane::<ThermalClass>(stream, ENTITY_THERMAL_LANE, &[0x59A14FFF, 0xE15759FF])
+    log_lane::<PainClass>(stream, at(ENTITY_PAIN_LANE), &pain)?;
+    log_lane::<ThermalClass>(stream, at(ENTITY_THERMAL_LANE), &[0x59A14FFF, 0xE15759FF])
 }
 
+/// The run's properties (`<root>/arns`, `<root>/run`; without the prefix for a single run).
 pub(crate) fn write_properties(
     stream: &RecordingStream,
+    root: &EntityPath,
     meta: &RecordingMeta,
     pose_rate_hz: f64,
 ) -> Result<(), RecordError> {
     use ::rerun::components::{Scalar, Text};
-    stream.send_recording_name(meta.scenario_name.clone())?;
     stream.send_property(
-        PROPERTY_META,
+        property_name(root, PROPERTY_META),
         &AnyValues::default()
             .with_component::<Text>("scenario_name", [meta.scenario_name.as_str()])
             .with_component::<Text>("scenario_json", [meta.scenario_json.as_str()])
@@ -44,7 +53,7 @@ pub(crate) fn write_properties(
             .with_component::<Scalar>("force_arrow_m_per_n", [FORCE_ARROW_M_PER_N])
             .with_component::<Text>("joint_names", meta.joint_names.iter().map(String::as_str)),
     )?;
-    stream.send_property(PROPERTY_RUN, &run_property(false))?;
+    stream.send_property(property_name(root, PROPERTY_RUN), &run_property(false))?;
     Ok(())
 }
 

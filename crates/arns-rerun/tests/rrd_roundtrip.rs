@@ -12,7 +12,7 @@ use harness::record::{
 
 const DT_S: f64 = 0.001;
 /// More than two batches ([`rr::BATCH_STEPS`]), so the readback joins several chunks per entity.
-const STEPS: u64 = 9000;
+const STEPS: u64 = 2 * rr::BATCH_STEPS as u64 + 1000;
 const POSE_RATE_HZ: f64 = 60.0;
 const JOINTS: [&str; 3] = ["j1", "j2", "j3"];
 const BODIES: [&str; 3] = ["upper_arm", "forearm", "fingertip"];
@@ -211,8 +211,11 @@ fn write_run_counting(
         };
         // Allocations of this thread only (`allocation-counter`): the recorder's background
         // threads do not count.
+        // Steps on which the recorder hands a batch to the stream may allocate (Arrow arrays);
+        // the others may not.
+        let sends = rec.sends();
         let info = allocation_counter::measure(|| rec.record_step(&r).unwrap());
-        if counted.contains(&k) {
+        if counted.contains(&k) && rec.sends() == sends {
             allocs += info.count_total;
         }
         for ev in evs.iter().filter(|e| e.step == k) {
@@ -459,21 +462,23 @@ fn two_identical_runs_record_the_same_content() {
 
 #[test]
 fn record_step_does_not_allocate_between_batched_sends() {
-    // Steps 1..BATCH_STEPS-1 lie inside the first batch (the send happens on step
-    // BATCH_STEPS) and include class changes (500, 1000, 1500, thermal 1800), 60 Hz poses,
-    // contact starts (600, 1800) and ends (1200, 2100).
-    const { assert!(rr::BATCH_STEPS > 2200) };
+    // Two batches ([`rr::BATCH_STEPS`]), with class changes (500, 1000, 1500, thermal 1800),
+    // 60 Hz poses, contact starts (600, 1800) and ends (1200, 2100) and events: only the
+    // steps that send something may allocate.
     let batch = rr::BATCH_STEPS as u64;
     let probe = allocation_counter::measure(|| {
         std::hint::black_box(vec![1u8; 16]);
     });
     assert!(probe.count_total > 0, "the allocation counter counts");
     let path = out_path("alloc.rrd");
-    let (mut rec, allocs) = write_run_counting(&path, batch + 100, 1..batch - 1);
+    let (mut rec, allocs) = write_run_counting(&path, 2 * batch, 1..2 * batch);
     assert_eq!(
         allocs, 0,
-        "record_step allocated {allocs} times between sends"
+        "record_step allocated {allocs} times on steps without a send"
     );
+    // Each of the 13 scalar groups is sent twice in two batches (staggered: at the end of
+    // its turn in each).
+    assert!(rec.sends() >= 2 * 13, "{} sends", rec.sends());
     rec.finish(true).unwrap();
 }
 
