@@ -49,8 +49,10 @@ use arns_core::{ArnsConfig, Perception};
 use crate::atomic::{with_suffix, PARTIAL};
 use crate::csv_file::CsvFile;
 
+mod check;
 mod reader;
 
+pub use check::{check_depth, check_finite, check_radius, TimeCheck};
 pub use reader::StimulusReader;
 
 /// Object radius r_c used when the stimulus has no `radius_m` column, m.
@@ -102,6 +104,26 @@ pub enum ReplayError {
         /// The column name.
         column: String,
         /// The value and what was expected.
+        message: String,
+    },
+    /// A bad value in one row of in-memory columns ([`replay_columns`]).
+    #[error("{origin}: row {row}, column `{column}`: {message}")]
+    Cell {
+        /// What the columns came from (e.g. `DataFrame`).
+        origin: String,
+        /// 0-based row index.
+        row: usize,
+        /// The column name.
+        column: String,
+        /// The value and what was expected.
+        message: String,
+    },
+    /// In-memory columns of the wrong shape ([`replay_columns`]).
+    #[error("{origin}: {message}")]
+    Columns {
+        /// What the columns came from.
+        origin: String,
+        /// What is wrong and what was expected.
         message: String,
     },
     /// A bad configuration file.
@@ -338,6 +360,141 @@ pub fn replay<R: std::io::Read>(
         t_first_s: first.t_s,
         t_last_s: last.t_s,
     })
+}
+
+/// A stimulus held in memory, one slice per input column (the CSV's columns, same units and
+/// defaults: [`DEFAULT_RADIUS_M`], [`DEFAULT_T_AC_COUNTS`] for a missing optional column).
+#[derive(Debug, Clone, Copy)]
+pub struct Columns<'a> {
+    /// `t`, s.
+    pub t: &'a [f64],
+    /// `depth_m`, m.
+    pub depth_m: &'a [f64],
+    /// `radius_m`, m.
+    pub radius_m: Option<&'a [f64]>,
+    /// `t_ac`, counts.
+    pub t_ac: Option<&'a [f64]>,
+}
+
+impl Columns<'_> {
+    /// Row `i` validated as the CSV reader validates a row (same checks in the same order,
+    /// same messages), with `times` carrying the time checks across rows.
+    fn sample(&self, i: usize, times: &mut TimeCheck, origin: &str) -> Result<Sample, ReplayError> {
+        let err = |column: &str, message: String| ReplayError::Cell {
+            origin: origin.to_owned(),
+            row: i,
+            column: column.to_owned(),
+            message,
+        };
+        let get = |name: &str, xs: &[f64]| -> Result<f64, ReplayError> {
+            let v = xs[i];
+            check_finite(v).map_err(|m| err(name, m))?;
+            Ok(v)
+        };
+        let t = get("t", self.t)?;
+        let depth_m = get("depth_m", self.depth_m)?;
+        check_depth(depth_m).map_err(|m| err("depth_m", m))?;
+        let radius_m = match self.radius_m {
+            Some(xs) => {
+                let r = get("radius_m", xs)?;
+                check_radius(r).map_err(|m| err("radius_m", m))?;
+                r
+            }
+            None => DEFAULT_RADIUS_M,
+        };
+        let t_ac_counts = match self.t_ac {
+            Some(xs) => get("t_ac", xs)?,
+            None => DEFAULT_T_AC_COUNTS,
+        };
+        times.check(t).map_err(|m| err("t", m))?;
+        Ok(Sample {
+            t_s: t,
+            depth_m,
+            radius_m,
+            t_ac_counts,
+        })
+    }
+}
+
+/// Replays in-memory columns (`origin` names them in messages), handing each output row to
+/// `sink`: the rows [`replay`] gives for a CSV file of the same values.
+pub fn replay_columns(
+    cols: &Columns<'_>,
+    cfg: &ArnsConfig,
+    origin: &str,
+    mut sink: impl FnMut(&Row) -> Result<(), ReplayError>,
+) -> Result<Stats, ReplayError> {
+    let n = cols.t.len();
+    let lengths = [
+        ("depth_m", Some(cols.depth_m.len())),
+        ("radius_m", cols.radius_m.map(<[f64]>::len)),
+        ("t_ac", cols.t_ac.map(<[f64]>::len)),
+    ];
+    for (name, len) in lengths {
+        if let Some(len) = len.filter(|&l| l != n) {
+            return Err(ReplayError::Columns {
+                origin: origin.to_owned(),
+                message: format!("column `{name}` has {len} rows, expected {n} (as `t`)"),
+            });
+        }
+    }
+    if n < 2 {
+        return Err(ReplayError::Columns {
+            origin: origin.to_owned(),
+            message: format!(
+                "{n} row(s), expected at least 2 (the step T_s = t[1] − t[0] needs two)"
+            ),
+        });
+    }
+    let mut times = TimeCheck::default();
+    let first = cols.sample(0, &mut times, origin)?;
+    let second = cols.sample(1, &mut times, origin)?;
+    let dt = second.t_s - first.t_s;
+    let mut rep = Replayer::new(cfg, dt)?;
+    let mut last = first;
+    for i in 0..n {
+        let s = match i {
+            0 => first,
+            1 => second,
+            _ => cols.sample(i, &mut times, origin)?,
+        };
+        let row = rep.step(&s).ok_or_else(|| ReplayError::Cell {
+            origin: origin.to_owned(),
+            row: i,
+            column: "depth_m".into(),
+            message: "the perception rejected this sample (out-of-range stimulus)".into(),
+        })?;
+        sink(&row)?;
+        last = s;
+    }
+    Ok(Stats {
+        rows: n as u64,
+        dt_s: dt,
+        t_first_s: first.t_s,
+        t_last_s: last.t_s,
+    })
+}
+
+/// Writes replayed rows to `output` in the trace format ([`OUTPUT_HEADER`]) as `OUTPUT.partial`,
+/// renamed to `OUTPUT` when all are written (the file `arns replay --out` writes).
+pub fn write_rows(output: &Path, rows: &[Row]) -> Result<(), ReplayError> {
+    let out_name = output.display().to_string();
+    let mut out =
+        CsvFile::create(output, OUTPUT_HEADER.split(',')).map_err(|source| ReplayError::Write {
+            file: with_suffix(output, PARTIAL).display().to_string(),
+            source,
+        })?;
+    let write_err = |source| ReplayError::Write {
+        file: out_name.clone(),
+        source,
+    };
+    for row in rows {
+        if let Err(e) = row.write_csv(&mut out) {
+            let _ = out.discard();
+            return Err(write_err(e));
+        }
+    }
+    out.commit().map(|_| ()).map_err(write_err)
 }
 
 /// Validates a stimulus file completely without replaying it (`arns replay --dt-check`).

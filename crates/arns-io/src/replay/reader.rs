@@ -9,9 +9,8 @@ use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
-use super::{
-    ReplayError, Sample, DEFAULT_RADIUS_M, DEFAULT_T_AC_COUNTS, DT_TOLERANCE_S, INPUT_COLUMNS,
-};
+use super::check::{check_depth, check_radius, TimeCheck};
+use super::{ReplayError, Sample, DEFAULT_RADIUS_M, DEFAULT_T_AC_COUNTS, INPUT_COLUMNS};
 
 /// Column positions of the input.
 #[derive(Debug, Clone)]
@@ -34,8 +33,7 @@ pub struct StimulusReader<R> {
     /// The line a row would start on if no blank line came before it.
     next_line: u64,
     layout: Layout,
-    prev_t: Option<f64>,
-    dt_s: Option<f64>,
+    times: TimeCheck,
     rows: u64,
     blank_at: Option<u64>,
     done: bool,
@@ -120,8 +118,7 @@ impl<R: Read> StimulusReader<R> {
             line: 1,
             next_line,
             layout,
-            prev_t: None,
-            dt_s: None,
+            times: TimeCheck::default(),
             rows: 0,
             blank_at: None,
             done: false,
@@ -135,7 +132,7 @@ impl<R: Read> StimulusReader<R> {
 
     /// The step T_s = t₁ − t₀, once two rows have been read.
     pub fn dt_s(&self) -> Option<f64> {
-        self.dt_s
+        self.times.dt_s()
     }
 
     /// Data rows read so far.
@@ -198,35 +195,6 @@ impl<R: Read> StimulusReader<R> {
             }
             return self.parse_row().map(Some);
         }
-    }
-
-    /// t strictly after the previous row's, at the uniform step T_s of the first two rows.
-    fn check_time(&mut self, t: f64) -> Result<(), ReplayError> {
-        if let Some(prev) = self.prev_t {
-            if t <= prev {
-                return Err(self.value_err(
-                    "t",
-                    format!(
-                        "t = {t} s is not after the previous t = {prev} s, expected strictly increasing times"
-                    ),
-                ));
-            }
-            let step = t - prev;
-            match self.dt_s {
-                None => self.dt_s = Some(step),
-                Some(dt) => {
-                    if (step - dt).abs() > DT_TOLERANCE_S {
-                        return Err(self.value_err(
-                            "t",
-                            format!(
-                                "t = {t} s is {step} s after the previous t = {prev} s, expected the uniform step T_s = t[1] − t[0] = {dt} s (within {DT_TOLERANCE_S} s)"
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
-        Ok(())
     }
 
     /// The row's cells in input-column order (t, depth_m, radius_m, t_ac), or an error naming
@@ -292,21 +260,11 @@ impl<R: Read> StimulusReader<R> {
         };
         let t = number("t", cells[0])?;
         let depth = number("depth_m", cells[1])?;
-        if depth < 0.0 {
-            return Err(self.value_err(
-                "depth_m",
-                format!("{depth} m is negative, expected a penetration depth >= 0 m"),
-            ));
-        }
+        check_depth(depth).map_err(|m| self.value_err("depth_m", m))?;
         let radius = match l.radius {
             Some(_) => {
                 let r = number("radius_m", cells[2])?;
-                if r <= 0.0 {
-                    return Err(self.value_err(
-                        "radius_m",
-                        format!("{r} m, expected an object radius > 0 m"),
-                    ));
-                }
+                check_radius(r).map_err(|m| self.value_err("radius_m", m))?;
                 r
             }
             None => DEFAULT_RADIUS_M,
@@ -315,8 +273,7 @@ impl<R: Read> StimulusReader<R> {
             Some(_) => number("t_ac", cells[3])?,
             None => DEFAULT_T_AC_COUNTS,
         };
-        self.check_time(t)?;
-        self.prev_t = Some(t);
+        self.times.check(t).map_err(|m| self.value_err("t", m))?;
         self.rows += 1;
         Ok(Sample {
             t_s: t,

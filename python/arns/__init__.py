@@ -1,0 +1,43 @@
+"""The artificial Robot Nervous System (aRNS) of Kuehn & Haddadin (RA-L 2017) for any
+Python robot loop.
+
+- ``Config``: the configuration (JSON of ``arns replay --print-config`` or of a scenario's
+  ``arns`` section), validated with the messages of the ``arns`` CLI;
+- ``Perception``: tissue -> spiking -> interpretation on a stream of samples;
+- ``Nervous``: perception plus the pain-based impedance controller, Eq. (15): torques from
+  the contact stimulus (``Contact``) and the robot terms (q, qd, M, tau_G);
+- ``replay``: ``arns replay`` over a CSV file, a numpy structured array or a pandas
+  DataFrame.
+
+SI units throughout (m, s, N, N m, rad); T_AC in BioTac counts.
+"""
+
+from ._arns import (
+    DEFAULT_RADIUS_M,
+    DEFAULT_T_AC_COUNTS,
+    INPUT_COLUMNS,
+    OUTPUT_COLUMNS,
+    Config,
+    ConfigError,
+    Contact,
+    Nervous,
+    Perception,
+    StimulusError,
+    __version__,
+    replay,
+)
+
+__all__ = [
+    "DEFAULT_RADIUS_M",
+    "DEFAULT_T_AC_COUNTS",
+    "INPUT_COLUMNS",
+    "OUTPUT_COLUMNS",
+    "Config",
+    "ConfigError",
+    "Contact",
+    "Nervous",
+    "Perception",
+    "StimulusError",
+    "__version__",
+    "replay",
+]
