@@ -1,0 +1,160 @@
+"""Typed stubs of the native module (python/src). SI units; T_AC in BioTac counts."""
+
+import os
+from typing import Any, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+FloatArray = npt.NDArray[np.float64]
+
+__version__: str
+INPUT_COLUMNS: list[str]
+OUTPUT_COLUMNS: list[str]
+DEFAULT_RADIUS_M: float
+DEFAULT_T_AC_COUNTS: float
+
+class ConfigError(ValueError):
+    """A bad configuration; the message is the one ``arns`` prints (file, JSON path, value,
+    expectation; no file for a dict or JSON text)."""
+
+class StimulusError(ValueError):
+    """A bad replay stimulus; names the file and line (CSV) or the 0-based row, and the column."""
+
+class Config:
+    """The aRNS configuration: None (the paper's), a JSON file path, or the JSON value as a dict."""
+
+    def __init__(self, source: Union[None, str, os.PathLike[str], Mapping[str, Any]] = None) -> None: ...
+    @staticmethod
+    def from_json(text: str) -> Config: ...
+    def to_json(self) -> str:
+        """The complete configuration (the format of ``arns replay --print-config``)."""
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def n_joints(self) -> int:
+        """The joint count its per-joint arrays imply (1 when all are scalars)."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Contact:
+    """One contact stimulus (world frame).
+
+    depth: δ ≥ 0, m; radius: r_c > 0, m; u_c: unit force direction on the robot, shape (3,);
+    J_c: translational contact Jacobian, shape (3, n) (rows x, y, z; not (n, 3)), C or
+    Fortran order; in_contact: default depth > 0; t_ac: counts (default 1700 = no stimulus).
+    """
+
+    depth: float
+    radius: float
+    u_c: Optional[ArrayLike]
+    J_c: Optional[ArrayLike]
+    in_contact: bool
+    t_ac: float
+    def __init__(
+        self,
+        depth: float,
+        radius: float,
+        u_c: Optional[ArrayLike] = None,
+        J_c: Optional[ArrayLike] = None,
+        in_contact: Optional[bool] = None,
+        t_ac: float = 1700.0,
+    ) -> None: ...
+
+class Perception:
+    """Tissue -> spiking -> interpretation, no controller; ``dt`` = T_s in s."""
+
+    def __init__(self, config: Config, dt: float) -> None: ...
+    def step(self, depth: float, radius: float = 0.1, t_ac: float = 1700.0) -> int:
+        """One sample (δ m, r_c m, T_AC counts); returns the pain class 1..4."""
+    def reset(self) -> None:
+        """Human reset of the classes (IV -> I); spiking memory kept."""
+    def restart(self) -> None:
+        """Back to the state as built (spiking memory cleared)."""
+    @property
+    def spikes(self) -> FloatArray:
+        """s = [p, r, r_v, ξ], shape (4,): counts, counts, counts/s, 1."""
+    @property
+    def r_eff(self) -> float: ...
+    @property
+    def pain(self) -> int: ...
+    @property
+    def thermal(self) -> int: ...
+    @property
+    def fault(self) -> Optional[str]: ...
+
+class Nervous:
+    """Perception + the pain-based impedance controller (Eq. (15)).
+
+    n_joints joints, control step ``dt`` (s), task pose ``q_task`` (shape (n,), rad).
+    """
+
+    def __init__(self, config: Config, n_joints: int, dt: float, q_task: ArrayLike) -> None: ...
+    def step(
+        self,
+        contacts: Sequence[Contact],
+        q: ArrayLike,
+        qd: ArrayLike,
+        M: ArrayLike,
+        tau_g: ArrayLike,
+    ) -> FloatArray:
+        """One control step; returns τ (N m), shape (n,).
+
+        contacts: [] or [Contact]; q (rad), qd (rad/s), tau_g (N m): shape (n,);
+        M: mass matrix, shape (n, n), SPD, any memory order. Wrong shapes raise ValueError;
+        non-finite values are a fault (``fault`` set, class IV latched, passive torque).
+        """
+    def reset(self) -> None: ...
+    @property
+    def n_joints(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def spikes(self) -> FloatArray: ...
+    @property
+    def p(self) -> float: ...
+    @property
+    def r(self) -> float: ...
+    @property
+    def r_v(self) -> float: ...
+    @property
+    def xi(self) -> float: ...
+    @property
+    def r_eff(self) -> float: ...
+    @property
+    def pain(self) -> int:
+        """Pain class 1..4 (I..IV)."""
+    @property
+    def thermal(self) -> int:
+        """Thermal class 1 (normal) or 2 (hot)."""
+    @property
+    def q_d(self) -> FloatArray:
+        """Desired equilibrium q_d, rad, shape (n,)."""
+    @property
+    def k_d(self) -> FloatArray:
+        """Stiffness diagonal K_d, N m/rad, shape (n,)."""
+    @property
+    def tau_ff(self) -> FloatArray:
+        """Feed-forward τ_ff = τ_p + τ_comp, N m, shape (n,)."""
+    @property
+    def tau_p(self) -> FloatArray:
+        """Pain torque τ_p, N m, shape (n,)."""
+    @property
+    def tau(self) -> FloatArray:
+        """Commanded τ after saturation, N m, shape (n,)."""
+    @property
+    def saturated(self) -> int: ...
+    @property
+    def fault(self) -> Optional[str]:
+        """The latest step's input fault (message), or None."""
+
+def replay(
+    stimulus: Union[str, os.PathLike[str], npt.NDArray[Any], Mapping[str, ArrayLike], Any],
+    config: Optional[Config] = None,
+    out: Union[None, str, os.PathLike[str]] = None,
+) -> Any:
+    """``arns replay`` on a CSV path, a structured array, a DataFrame or a dict of columns.
+
+    Returns the columns t, depth_m, r_delta, r_eff, r_v, p_sigma, xi (float64), pain_class,
+    thermal_class (uint8): a DataFrame for a DataFrame input, else a structured array.
+    ``out``: also write the trace CSV (as ``arns replay --out``).
+    """
