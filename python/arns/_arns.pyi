@@ -68,6 +68,7 @@ class Perception:
         """One sample (δ m, r_c m, T_AC counts); returns the pain class 1..4."""
     def reset(self) -> None:
         """Human reset of the classes (IV -> I); spiking memory kept."""
+    def copy(self) -> Perception: ...
     def restart(self) -> None:
         """Back to the state as built (spiking memory cleared)."""
     @property
@@ -103,7 +104,11 @@ class Nervous:
         M: mass matrix, shape (n, n), SPD, any memory order. Wrong shapes raise ValueError;
         non-finite values are a fault (``fault`` set, class IV latched, passive torque).
         """
-    def reset(self) -> None: ...
+    def reset(self) -> None:
+        """Human reset: class I, adaptations back at the task; spiking memory kept."""
+    def copy(self) -> Nervous:
+        """An independent copy, state included (a snapshot)."""
+    def __copy__(self) -> Nervous: ...
     @property
     def n_joints(self) -> int: ...
     @property

@@ -98,7 +98,7 @@ fn fault_text(f: Option<arns_core::Fault>) -> Option<String> {
 /// controller, the return to class I needs s = 0 only. A non-finite or out-of-range sample is
 /// a fault: `fault` holds its message, the pain class latches IV (leave it with `reset()`).
 #[pyclass(name = "Perception", module = "arns")]
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct PyPerception {
     inner: Perception,
     initial: Perception,
@@ -135,6 +135,11 @@ impl PyPerception {
     /// (ξ, ΔR) is physical and kept.
     fn reset(&mut self) {
         self.inner.reset();
+    }
+
+    /// An independent copy, state included.
+    fn copy(&self) -> Self {
+        self.clone()
     }
 
     /// A quiet perception again, as built (spiking memory cleared too).
@@ -179,7 +184,7 @@ impl PyPerception {
 /// pose q_task (shape (n,), rad). `step(contacts, q, qd, M, tau_g)` returns the joint torques
 /// τ (shape (n,), N·m) to command; see its docstring for the arguments.
 #[pyclass(name = "Nervous", module = "arns")]
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct PyNervous {
     inner: Nervous,
     n: usize,
@@ -309,6 +314,15 @@ impl PyNervous {
     /// the tissue/spiking memory (ξ, ΔR) is physical and kept.
     fn reset(&mut self) {
         self.inner.reset();
+    }
+
+    /// An independent copy, state included (a snapshot to branch from).
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
     }
 
     /// Joint count n.
