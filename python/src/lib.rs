@@ -1,9 +1,9 @@
 //! # arns-py — the artificial Robot Nervous System in Python
 //!
 //! The native module `arns._arns` of the Python package `arns` (python/arns/): the
-//! configuration ([`config::Config`]), the perception and the full nervous system stepped by
-//! a Python loop ([`nervous`]), and sensor replay over files, numpy arrays and pandas frames
-//! ([`replay`]). No MuJoCo: the caller's loop (PyPI `mujoco`, robosuite, a real robot) supplies
+//! configuration (`config.rs`), the perception and the full nervous system stepped by
+//! a Python loop (`nervous.rs`), and sensor replay over files, numpy arrays and pandas frames
+//! (`replay.rs`). No MuJoCo: the caller's loop (PyPI `mujoco`, robosuite, a real robot) supplies
 //! the contact stimulus and the robot terms.
 //!
 //! Arrays: float64 inputs are read in place when they are contiguous (any other dtype is
