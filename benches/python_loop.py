@@ -15,7 +15,7 @@ port of `Nervous::step` (benches/nervous_py.py).
    $CARGO_TARGET_DIR/criterion/nervous_step_7dof_in_contact/after_10_steps/new/estimates.json
    (run `cargo bench -p arns-core --bench step` first; without it only the call is timed).
 
-Usage: python benches/python_loop.py [--reps N] [--calls N]   (in the venv of
+Usage: python benches/python_loop.py [--reps N] [--calls N] [--only loop|overhead]   (in the venv of
 scripts/test-python.sh, or any with the wheel, mujoco and numpy)
 """
 
@@ -145,9 +145,13 @@ def main():
     ap = argparse.ArgumentParser(description="the wheel's Nervous.step vs a pure-Python port")
     ap.add_argument("--reps", type=int, default=3, help="runs of the loop per variant")
     ap.add_argument("--calls", type=int, default=100_000, help="calls per overhead round")
+    ap.add_argument("--only", choices=["loop", "overhead"], help="run one of the two parts")
     args = ap.parse_args()
-    loop_bench(args.reps)
-    overhead_bench(args.calls)
+    print(f"load average {os.getloadavg()[0]:.2f} (1 min)")
+    if args.only != "overhead":
+        loop_bench(args.reps)
+    if args.only != "loop":
+        overhead_bench(args.calls)
 
 
 if __name__ == "__main__":
