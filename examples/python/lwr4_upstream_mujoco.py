@@ -207,9 +207,8 @@ def load():
 
 
 def wheel_controller(sc, q_task):
-    """The wheel's Nervous as (step(contact, q, qd, M, tau_g) -> tau, state() -> pain)."""
-    ns = arns.Nervous(arns.Config(sc["arns"]), len(q_task), sc["timestep_s"], q_task)
-    return ns
+    """The wheel's Nervous with the scenario's `arns` section, holding the task pose."""
+    return arns.Nervous(arns.Config(sc["arns"]), len(q_task), sc["timestep_s"], q_task)
 
 
 def run(sc, m, controller=None, timing=False):
