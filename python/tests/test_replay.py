@@ -1,6 +1,8 @@
 """arns.replay against `arns replay` on finger-press's recorded stimulus: bit for bit, for a
 CSV path, a pandas DataFrame and a numpy structured array; errors with the CLI's messages."""
 
+import csv
+import json
 import subprocess
 
 import numpy as np
@@ -10,9 +12,17 @@ import pytest
 import arns
 
 
+def read_csv_exact(path):
+    """A CSV as a DataFrame, every number parsed by Python's float() (exact for the shortest
+    round-trip text Rust writes)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return pd.DataFrame({name: np.array([float(r[i]) for r in rows[1:]])
+                         for i, name in enumerate(rows[0])})
+
+
 def read_trace(path):
-    """The trace CSV with every float parsed exactly (Rust writes shortest round-trip text)."""
-    return pd.read_csv(path, float_precision="round_trip")
+    return read_csv_exact(path)
 
 
 def assert_same_bits(got, want):
@@ -53,7 +63,7 @@ def test_csv_path_equals_cli_bit_for_bit(finger_press, cli_trace, tmp_path):
 
 def test_dataframe_and_structured_array_equal_cli(finger_press, cli_trace):
     cfg = arns.Config(finger_press["config"])
-    df = pd.read_csv(finger_press["stimulus"], float_precision="round_trip")
+    df = read_csv_exact(finger_press["stimulus"])
     want = read_trace(cli_trace)
     got_df = arns.replay(df, cfg)
     assert isinstance(got_df, pd.DataFrame)
@@ -70,7 +80,7 @@ def test_dataframe_and_structured_array_equal_cli(finger_press, cli_trace):
 
 def test_perception_stepped_by_hand_equals_replay(finger_press):
     cfg = arns.Config(finger_press["config"])
-    df = pd.read_csv(finger_press["stimulus"], float_precision="round_trip")
+    df = read_csv_exact(finger_press["stimulus"])
     want = arns.replay(df, cfg)
     dt = df["t"][1] - df["t"][0]
     p = arns.Perception(cfg, dt)
@@ -92,8 +102,10 @@ def cli_error(cli, args):
 
 
 def test_bad_config_raises_the_cli_message(cli, finger_press, tmp_path):
+    raw = arns.Config().to_dict()
+    raw["tissue"]["effective_depth_factor"] = -1.0
     bad = tmp_path / "bad.json"
-    bad.write_text('{"tissue": {"effective_depth_factor": -1.0}}')
+    bad.write_text(json.dumps(raw))
     want = cli_error(cli, ["replay", str(finger_press["stimulus"]), "--out",
                            str(tmp_path / "x.csv"), "--config", str(bad)])
     with pytest.raises(arns.ConfigError) as e:
@@ -102,13 +114,15 @@ def test_bad_config_raises_the_cli_message(cli, finger_press, tmp_path):
     assert want == f"{bad}: tissue.effective_depth_factor: got -1, expected finite and >= 1"
     # A dict: the same message without the file.
     with pytest.raises(arns.ConfigError) as e:
-        arns.Config({"tissue": {"effective_depth_factor": -1.0}})
+        arns.Config(raw)
     assert f"{bad}: {e.value}" == want
 
 
 def test_bad_config_type_names_the_json_path(cli, finger_press, tmp_path):
+    raw = arns.Config().to_dict()
+    raw["control"]["classes"][1]["k_q"]["p"] = "fast"
     bad = tmp_path / "bad-type.json"
-    bad.write_text('{"control": {"classes": [{}, {"k_q": {"p": "fast"}}, {}]}}')
+    bad.write_text(json.dumps(raw))
     want = cli_error(cli, ["replay", str(finger_press["stimulus"]), "--out",
                            str(tmp_path / "x.csv"), "--config", str(bad)])
     with pytest.raises(arns.ConfigError) as e:
