@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Vector3};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::arrays::{fill_matrix, slice, vector3, Matrix, Vector};
+use crate::arrays::{fill_matrix, vector, vector3};
 use crate::config::Config;
 use crate::errors::{value_error, ConfigError};
 
@@ -226,14 +226,10 @@ impl PyNervous {
         let mut u_c = Vector3::zeros();
         if c.in_contact {
             if let Some(u) = &c.u_c {
-                u_c = vector3(&u.bind(py).extract::<Vector>()?, "contacts[0].u_c")?;
+                u_c = vector3(u.bind(py), "contacts[0].u_c")?;
             }
             match &c.jacobian {
-                Some(j) => fill_matrix(
-                    &mut self.jacobian,
-                    &j.bind(py).extract::<Matrix>()?,
-                    "contacts[0].J_c",
-                )?,
+                Some(j) => fill_matrix(&mut self.jacobian, j.bind(py), "contacts[0].J_c")?,
                 None => self.jacobian.fill(0.0),
             }
         }
@@ -244,9 +240,9 @@ impl PyNervous {
 #[pymethods]
 impl PyNervous {
     #[new]
-    fn new(config: &Config, n_joints: usize, dt: f64, q_task: Vector<'_>) -> PyResult<Self> {
+    fn new(config: &Config, n_joints: usize, dt: f64, q_task: &Bound<'_, PyAny>) -> PyResult<Self> {
         let mut buf = Vec::new();
-        let q = slice(&q_task, &mut buf, "q_task", n_joints)?;
+        let q = vector(q_task, &mut buf, "q_task", n_joints)?;
         let inner = Nervous::new(&config.cfg, n_joints, q, dt)
             .map_err(|e| ConfigError::new_err(e.to_string()))?;
         Ok(PyNervous {
@@ -278,21 +274,21 @@ impl PyNervous {
         &mut self,
         py: Python<'py>,
         contacts: &Bound<'py, PyAny>,
-        q: Vector<'py>,
-        qd: Vector<'py>,
-        M: Matrix<'py>,
-        tau_g: Vector<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        M: &Bound<'py, PyAny>,
+        tau_g: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (depth_m, object_radius_m, t_ac_counts, u_c, in_contact) =
             self.contact_stimulus(py, contacts)?;
-        fill_matrix(&mut self.mass, &M, "M")?;
+        fill_matrix(&mut self.mass, M, "M")?;
         let n = self.n;
         let [bq, bqd, bg] = &mut self.bufs;
         let robot = RobotState {
-            q: slice(&q, bq, "q", n)?,
-            qdot: slice(&qd, bqd, "qd", n)?,
+            q: vector(q, bq, "q", n)?,
+            qdot: vector(qd, bqd, "qd", n)?,
             mass: &self.mass,
-            gravity_torque: slice(&tau_g, bg, "tau_g", n)?,
+            gravity_torque: vector(tau_g, bg, "tau_g", n)?,
         };
         let stim = Stimulus {
             depth_m,
