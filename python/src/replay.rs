@@ -177,7 +177,9 @@ pub fn replay<'py>(
             &default
         }
     };
-    let is_frame = stimulus.get_type().name()?.extract::<String>()? == "DataFrame";
+    let ty = stimulus.get_type();
+    let is_frame = ty.name()?.extract::<String>()? == "DataFrame"
+        && ty.module()?.extract::<String>()?.starts_with("pandas");
     let rows = if stimulus.is_instance_of::<PyString>() || stimulus.hasattr("__fspath__")? {
         let path: PathBuf = stimulus.extract()?;
         replay_path(&path, cfg).map_err(|e| replay_error(&e))?
