@@ -2,9 +2,10 @@
 # Installs the system packages aRNS-sim needs on Debian bookworm (run as root).
 #   libmujoco-dev  MuJoCo 2.2.2 headers + library (linked by crates/mujoco-sys)
 #   libclang-dev   libclang for bindgen (generates the MuJoCo bindings at build time)
-# Idempotent: does nothing (and needs no network) when both are already installed.
+#   libxml2-utils  xmllint, which validates `arns check --junit` output against the JUnit XSD
+# Idempotent: does nothing (and needs no network) when all are already installed.
 set -euo pipefail
-pkgs=(libmujoco-dev libclang-dev)
+pkgs=(libmujoco-dev libclang-dev libxml2-utils)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 pub const PINV_DAMPING_M: f64 = 1e-3;
 
 /// What the baseline does when it detects a collision.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[derive(strum::IntoStaticStr)]
 #[strum(serialize_all = "snake_case")]
@@ -75,20 +75,25 @@ impl Reaction {
 /// force threshold acts first.
 /// retract_m = 1 cm is the order of the aRNS's light-pain retraction (docs/scenarios.md);
 /// hold_s and return_s are *assumed*.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct BaselineConfig {
     /// Contact normal force above which a collision is detected, N (> 0).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub force_threshold_n: f64,
     /// External joint torque norm ‖J_cᵀ F‖ above which a collision is detected, N·m (> 0).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub torque_threshold_nm: f64,
     /// Reaction to a detected collision.
     pub reaction: Reaction,
     /// Retraction distance of the contact point along u_c (`retract` only), m (≥ 0).
+    #[schemars(range(min = 0.0))]
     pub retract_m: f64,
     /// Time without contact after which the robot returns to the task, s (≥ 0).
+    #[schemars(range(min = 0.0))]
     pub hold_s: f64,
     /// Duration of the return to the task (cosine blend of q_d), s (≥ 0).
+    #[schemars(range(min = 0.0))]
     pub return_s: f64,
 }
 

@@ -1,6 +1,7 @@
 //! Scenario runner: MuJoCo simulation with the aRNS in the loop, sensing, and recorders.
 //!
-//! Layout: `scenario` (files → validated config), `prepare` (names resolved against the
+//! Layout: `scenario` (files → validated config), `compose` (`extends`/`set` of scenario
+//! files), `schema` (their JSON Schema), `golden` (committed pain-class transitions), `prepare` (names resolved against the
 //! model), `sense` (MuJoCo contacts → aRNS input), `controller` (the controller interface,
 //! aRNS and baseline), `simulation` (one control step at a time), `run` (a scenario to its
 //! end), `record` (sinks: CSV, summary JSON; the Rerun `.rrd` sink is the `arns-rerun`
@@ -8,11 +9,14 @@
 
 pub mod baseline;
 pub mod catalog;
+pub mod compose;
 pub mod controller;
+pub mod golden;
 pub mod prepare;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod schema;
 pub mod script;
 pub mod sense;
 pub mod simulation;

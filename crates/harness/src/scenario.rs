@@ -10,19 +10,23 @@ use arns_core::ArnsConfig;
 use serde::{Deserialize, Serialize};
 
 /// A scenario as written in `scenarios/*.json`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Short name (also the default trace file stem).
+    /// Short name (also the default trace file stem); not blank.
+    #[schemars(length(min = 1))]
     pub name: String,
     /// One line shown by `arns list`.
     pub description: String,
     /// MJCF model: an embedded model name (`scene_touch.xml`, `one_dof.xml`) or a path
     /// relative to the scenario file.
     pub model: String,
-    /// Simulated duration, s.
+    /// Simulated duration, s (> 0; at most 1e9 time steps).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub duration_s: f64,
-    /// Simulation and control time step T_s, s (the aRNS runs once per physics step).
+    /// Simulation and control time step T_s, s (> 0, ≤ duration_s; the aRNS runs once per
+    /// physics step).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub timestep_s: f64,
     /// Which joints/actuators the controller drives and which geoms are the tissue.
     pub robot: RobotSpec,
@@ -42,7 +46,7 @@ pub struct Scenario {
 
 /// Which controller closes the loop: `"controller": "arns"` (the default) or
 /// `"controller": {"baseline": {...}}` (see [`crate::baseline`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
     /// The pain-based impedance controller of the paper (Eq. (15)).
@@ -53,20 +57,25 @@ pub enum ControllerKind {
 }
 
 /// Robot wiring in the model.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// Joint names, in controller order (n = length).
+    /// Joint names, in controller order (n = length ≥ 1).
+    #[schemars(length(min = 1))]
     pub joints: Vec<String>,
-    /// Motor actuator names driving those joints, same order (torque/force = ctrl).
+    /// Motor actuator names driving those joints, same order (torque/force = ctrl); as many
+    /// as `joints`.
+    #[schemars(length(min = 1))]
     pub actuators: Vec<String>,
     /// Keyframe that sets the initial state and the task pose q_d(0).
     #[serde(default)]
     pub keyframe: Option<String>,
-    /// Geoms that carry the nervous robot-tissue.
+    /// Geoms that carry the nervous robot-tissue (at least one).
+    #[schemars(length(min = 1))]
     pub tissue_geoms: Vec<String>,
     /// Object radius r_c used when the touching geom has no natural radius (boxes, planes), m.
     #[serde(default = "default_object_radius")]
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub default_object_radius_m: f64,
 }
 
@@ -75,14 +84,15 @@ fn default_object_radius() -> f64 {
 }
 
 /// First-order BioTac-like thermal model (see [`crate::thermal`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ThermalSensorConfig {
     /// T_AC with no heat flux, counts.
     pub baseline_counts: f64,
     /// T_AC change per kelvin of (object − skin) temperature difference in contact, counts/K.
     pub gain_counts_per_k: f64,
-    /// Time constant of the T_AC response, s.
+    /// Time constant of the T_AC response, s (> 0).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub time_constant_s: f64,
     /// Temperature of the (self-heated) sensor skin, °C.
     pub skin_celsius: f64,
@@ -103,10 +113,11 @@ impl Default for ThermalSensorConfig {
 }
 
 /// A scripted event.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioEvent {
     /// When the event starts, s (0 ≤ at_s ≤ duration_s).
+    #[schemars(range(min = 0.0))]
     pub at_s: f64,
     /// What happens.
     pub action: Action,
@@ -114,7 +125,7 @@ pub struct ScenarioEvent {
 
 /// Scripted actions on the simulation (they never reach into the nervous system, except
 /// `Reset`, which is the human reset of Sec. II-D).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Action {
     /// Move a mocap body smoothly (cosine profile) to a world position.
@@ -123,32 +134,58 @@ pub enum Action {
         body: String,
         /// Target position in world coordinates, m.
         to_m: [f64; 3],
-        /// Travel time, s (0 = jump).
+        /// Travel time, s (≥ 0; 0 = jump).
+        #[schemars(range(min = 0.0))]
         duration_s: f64,
     },
     /// A press: move a mocap body to `to_m`, hold, and move back to where it started.
     Press {
+        /// Mocap body name.
         body: String,
+        /// Where the press goes, world coordinates, m.
         to_m: [f64; 3],
+        /// Travel time to `to_m`, s (≥ 0).
+        #[schemars(range(min = 0.0))]
         approach_s: f64,
+        /// Time held at `to_m`, s (≥ 0).
+        #[schemars(range(min = 0.0))]
         hold_s: f64,
+        /// Travel time back, s (≥ 0).
+        #[schemars(range(min = 0.0))]
         release_s: f64,
     },
     /// Set a joint's velocity (launches an object), rad/s or m/s.
-    SetJointVelocity { joint: String, velocity: f64 },
+    SetJointVelocity {
+        /// Joint name.
+        joint: String,
+        /// Velocity, rad/s (hinge) or m/s (slide).
+        velocity: f64,
+    },
     /// Put a 1-DoF joint (hinge/slide) at a position and give it a velocity: a repeatable
     /// launch, whatever the object was doing (rad and rad/s, or m and m/s).
     Launch {
+        /// Joint name (a hinge or a slide).
         joint: String,
+        /// Position, rad or m.
         position: f64,
+        /// Velocity, rad/s or m/s.
         velocity: f64,
     },
     /// Give a body a temperature, °C (read by the thermal sensor while it touches the tissue).
-    SetTemperature { body: String, celsius: f64 },
+    SetTemperature {
+        /// Body name.
+        body: String,
+        /// Temperature, °C (≥ −273.15).
+        #[schemars(range(min = -273.15))]
+        celsius: f64,
+    },
     /// Human reset of the nervous system (leaves latched class IV).
     Reset,
     /// A note that appears in the event log.
-    Note { text: String },
+    Note {
+        /// The text.
+        text: String,
+    },
 }
 
 impl Action {

@@ -55,6 +55,7 @@ impl ConfigError {
 ///
 /// JSON: `500.0` or `[176, 176, 100, 100, 100, 38, 38]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(untagged)]
 pub enum PerJoint {
     /// Same value for every joint.
@@ -107,20 +108,26 @@ impl PerJoint {
 
 /// One tissue layer (Sec. II-B, Fig. 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LayerConfig {
     /// Layer thickness b_i in m.
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub thickness_m: f64,
     /// Young's modulus E_i in Pa.
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub youngs_modulus_pa: f64,
     /// Poisson ratio ν_i (dimensionless, in [0, 0.5)).
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0), extend("exclusiveMaximum" = 0.5)))]
     pub poisson_ratio: f64,
     /// aRN density ρ_i in neurons per m³.
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub density_per_m3: f64,
 }
 
 /// The reading of Eq. (5), the effective penetration depth δ* of the stress spiking p(σ).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum EffectiveDepthReading {
     /// The paper's, layer by layer (as Eq. (6) sums them): for the layer i holding δ, with
@@ -139,6 +146,7 @@ pub enum EffectiveDepthReading {
 /// contact solver (or a depth sensor) reports. ξ's Hertz energy (Eq. (8)) always uses α, since
 /// the Hertz law F = (4/3) E* √R α^{3/2} is written for the overlap with both compliances.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum TissueDepth {
     /// δ = α, the whole overlap, as the paper does (its r_max ≈ 16 at 0.5 m/s fits this
@@ -153,6 +161,7 @@ pub enum TissueDepth {
 
 /// Nervous robot-tissue (Sec. II-B) and the Hertz contact used by ξ (Eq. (8)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct TissueConfig {
     /// The three layers, outermost first. Paper: b = 0.002, 0.004, 0.014 m; E = 50 MPa;
@@ -160,6 +169,7 @@ pub struct TissueConfig {
     /// (ρ1 ≤ ρ2 ≤ ρ3; the paper's strict choice ρ1 < ρ2 < ρ3 is one admissible case).
     pub layers: [LayerConfig; 3],
     /// Effective-depth factor c_e of Eq. (5) (dimensionless, paper: ≈ 2).
+    #[cfg_attr(feature = "schema", schemars(range(min = 1.0)))]
     pub effective_depth_factor: f64,
     /// How Eq. (5) is read; may be left out: `per_layer` (the paper's).
     #[serde(default)]
@@ -169,32 +179,40 @@ pub struct TissueConfig {
     pub tissue_depth: TissueDepth,
     /// Robot-side contact radius r_r in m for the Hertz radius R = r_r r_c / (r_r + r_c)
     /// (paper Sec. IV-A: 0.1 m). `null` means R = r_c (a flat robot surface).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub robot_radius_m: Option<f64>,
     /// Young's modulus of the colliding object in Pa. Default *assumed*: the same polystyrene
     /// as the tissue, 50 MPa (the paper's 1-DoF object is a "1-shell" of unspecified material).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub object_youngs_modulus_pa: f64,
     /// Poisson ratio of the colliding object. Default *assumed*: 0.25 (as the tissue).
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0), extend("exclusiveMaximum" = 0.5)))]
     pub object_poisson_ratio: f64,
 }
 
 /// Spiking models (Sec. II-C).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SpikingConfig {
     /// Growth factor a of Eq. (8) in 1/J (ξ̇ = a F(δ) δ̇, so ξ grows by a × the Hertz
     /// elastic energy gained). Not given in the paper; default *assumed* 5 J⁻¹: one 0.4 m/s
     /// impact of the Sec. IV-A rig (≈ 0.18 J) adds ≈ 1 to ξ.
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     pub xi_growth_per_j: f64,
     /// Decay factor ξ̇_r of Eq. (8) in 1/s² (ξ falls as ½ ξ̇_r (t − t_v)²). Not given in the
     /// paper; default *assumed* 2 s⁻²: ξ = 1 decays to 0 in 1 s.
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub xi_decay_per_s2: f64,
     /// Capacity of the ΔR stack of Eq. (10) (entries). At capacity, a new increment is merged
     /// into the top entry (see [`crate::spiking::DeltaRStack`]). Default 65 536.
+    #[cfg_attr(feature = "schema", schemars(range(min = 2, max = 16_777_216)))]
     pub stack_capacity: usize,
 }
 
 /// Which rule combines the channels selected for switching.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum SwitchRule {
     /// A class is entered when ANY selected channel reaches its threshold (default; a single
@@ -207,6 +225,7 @@ pub enum SwitchRule {
 
 /// Pain interpretation (Sec. II-D, III-D, Fig. 6).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct InterpretationConfig {
     /// Thresholds s1, s2, s3 (spike counts per channel) for entering classes II, III, IV.
@@ -216,6 +235,7 @@ pub struct InterpretationConfig {
     pub thresholds: [SpikeState; 3],
     /// Channels compared with the thresholds. Paper: "for evaluating when to switch ... the
     /// compressive stress spiking p(σ) is used" → default `["p"]`.
+    #[cfg_attr(feature = "schema", schemars(length(min = 1)))]
     pub switch_channels: Vec<Channel>,
     /// How the selected channels combine (default `any`).
     pub switch_rule: SwitchRule,
@@ -223,20 +243,25 @@ pub struct InterpretationConfig {
 
 /// Thermal pain class (Sec. IV-B).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ThermalConfig {
     /// Threshold H on T_AC in BioTac counts (paper: 1920). Hot when T_AC > H.
     pub threshold_counts: f64,
     /// Retraction in every joint in rad (paper: 5° = 0.0873 rad).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub retract_rad: f64,
     /// Speed of the retraction ramp in rad/s. Not given in the paper; *assumed* 0.35 rad/s
     /// (5° in 0.25 s).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub retract_speed_rad_per_s: f64,
     /// Hold time in s with T_AC ≤ H before recovery starts (paper: 4 s). The timer restarts
     /// whenever T_AC is above H again.
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     pub hold_s: f64,
     /// Constant acceleration of the recovery ramp in rad/s². Not given; *assumed* 0.1 rad/s²
     /// (5° back in ≈ 1.3 s).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub recovery_accel_rad_per_s2: f64,
     /// Retraction sign per joint (+1 or −1) used when no contact direction is available (no
     /// contact, or the joint does not move the contact point along u_c). Default +1.
@@ -245,6 +270,7 @@ pub struct ThermalConfig {
 
 /// Gains of one pain class (Table I/II): q_d, K_d and τ_ff adaptation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ClassGains {
     /// k_q of Eq. (17): f_v = (k_q·s) u_c; q̇_p = J_cᵀ f_v (rad/s per (m·count) for
@@ -266,6 +292,7 @@ pub struct ClassGains {
 
 /// Pain-based impedance controller (Sec. III).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ControlConfig {
     /// Reference stiffness K* (diagonal) in Nm/rad (paper Table II: 500).
@@ -274,6 +301,7 @@ pub struct ControlConfig {
     /// 550 (the +10 % of the 1-DoF rig, 5000 → 5500 N/m).
     pub k_max_nm_per_rad: PerJoint,
     /// Damping ratio of D_ξ = diag(ζ) in Eq. (15) (paper: 1/√2).
+    #[cfg_attr(feature = "schema", schemars(extend("exclusiveMinimum" = 0.0)))]
     pub damping_ratio: f64,
     /// Gains for classes I, II, III (index 0, 1, 2). Class I: all zero except W.
     pub classes: [ClassGains; 3],
@@ -286,6 +314,7 @@ pub struct ControlConfig {
 /// The whole aRNS configuration. A section left out of the JSON takes its default (the
 /// paper's values); inside a section every field must be given.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct ArnsConfig {
     /// Tissue (Sec. II-B).

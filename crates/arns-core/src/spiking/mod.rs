@@ -28,6 +28,7 @@ use crate::tissue::Tissue;
 /// threshold follows, since they are all [`SpikeState`]s. The JSON name (serde) and the
 /// display name (strum) are the same; a test checks every variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[derive(strum::Display, strum::IntoStaticStr, strum::EnumCount, strum::VariantArray)]
 #[strum(serialize_all = "snake_case")]
@@ -67,21 +68,27 @@ impl Channel {
 /// JSON: an object with the channel names, missing channels are 0:
 /// `{"p": 0.05}` is k_q = [0.05, 0, 0, 0].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(from = "SpikeStateRepr", into = "SpikeStateRepr")]
 pub struct SpikeState {
     values: [f64; Channel::COUNT],
 }
 
 #[derive(Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 struct SpikeStateRepr {
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     p: f64,
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     r: f64,
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     r_v: f64,
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(range(min = 0.0)))]
     xi: f64,
 }
 

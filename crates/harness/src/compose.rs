@@ -1,0 +1,338 @@
+//! Scenario composition: a scenario file may `"extends"` a base scenario and `"set"` single
+//! values of the result, in the `--set` path syntax of `arns sweep`
+//! ([`crate::sweep::JsonPath`]):
+//!
+//! ```json
+//! {"extends": "finger-press", "name": "soft-press",
+//!  "set": {"arns.control.classes[1].k_k.xi": 60}}
+//! ```
+//!
+//! Resolution, for a file F:
+//! 1. `"$schema"` (for editors) is dropped.
+//! 2. If F has `"extends": B`, B is resolved first (recursively). B is a path relative to F's
+//!    directory when such a file exists, else an embedded scenario name (`.json` optional).
+//!    An embedded scenario's `extends` names another embedded scenario.
+//! 3. Every other top-level field of F replaces B's field of that name whole (a JSON merge
+//!    patch could not change one element of an array; that is what `set` is for).
+//! 4. `"set"`: each path must exist in the result of 3 — with defaults filled in, as
+//!    `arns show` prints it, when that result is a complete scenario; else (an abstract base's
+//!    chain) in what the files of the chain write — and its value is replaced.
+//! 5. `"abstract": true` marks F as a base only: not runnable, hidden from `arns list`. It is
+//!    not inherited.
+//!
+//! A missing base, a cycle, a malformed field or a `set` path that does not exist is a
+//! [`ScenarioError`] naming the file, the JSON path and the chain of files.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use crate::catalog::Catalog;
+use crate::scenario::{json_syntax_message, Scenario, ScenarioError};
+use crate::sweep::JsonPath;
+
+/// Top-level field naming the base scenario.
+pub const EXTENDS: &str = "extends";
+/// Top-level field of single-value changes (`{"a.b[1].c": value}`).
+pub const SET: &str = "set";
+/// Top-level field marking a base that is not runnable by itself.
+pub const ABSTRACT: &str = "abstract";
+/// Top-level field naming a JSON Schema, for editors; ignored.
+pub const SCHEMA: &str = "$schema";
+
+/// One file of an `extends` chain.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Source {
+    /// An embedded scenario (file stem).
+    Embedded(String),
+    /// A file on disk.
+    File(PathBuf),
+    /// JSON text handed over directly.
+    Inline,
+}
+
+impl Source {
+    /// The name used in messages (as [`crate::scenario::Origin::display_name`]).
+    pub fn display_name(&self) -> String {
+        match self {
+            Source::Embedded(n) => format!("{n} (embedded scenario)"),
+            Source::File(p) => p.display().to_string(),
+            Source::Inline => "scenario JSON".to_owned(),
+        }
+    }
+
+    /// What identifies the file for cycle detection.
+    fn key(&self) -> String {
+        match self {
+            Source::Embedded(n) => format!("embedded:{n}"),
+            Source::File(p) => {
+                let p = p.canonicalize().unwrap_or_else(|_| p.clone());
+                format!("file:{}", p.display())
+            }
+            Source::Inline => "inline".to_owned(),
+        }
+    }
+}
+
+/// A scenario file with its `extends` chain resolved and its `set` applied.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The resolved JSON object, without `extends`, `set`, `$schema` and `abstract`.
+    pub value: Value,
+    /// Whether the file itself is marked `"abstract": true`.
+    pub is_abstract: bool,
+    /// Display names of the chain: the file first, then its base, its base's base, …
+    pub chain: Vec<String>,
+}
+
+impl Resolved {
+    /// The chain as `a.json → b.json → c (embedded scenario)`.
+    pub fn chain_text(&self) -> String {
+        self.chain.join(" → ")
+    }
+
+    /// Deserialize and validate the resolved scenario. Errors name the file and, when it
+    /// extends another, the chain (the bad value may come from any file of it).
+    pub fn into_scenario(self) -> Result<Scenario, ScenarioError> {
+        let file = if self.chain.len() > 1 {
+            format!(
+                "{} (extends {})",
+                self.chain[0],
+                self.chain[1..].join(" → ")
+            )
+        } else {
+            self.chain.first().cloned().unwrap_or_default()
+        };
+        crate::scenario::from_value(self.value, &file)
+    }
+}
+
+fn chain_suffix(chain: &[Source]) -> String {
+    if chain.len() < 2 {
+        return String::new();
+    }
+    let names: Vec<String> = chain.iter().map(Source::display_name).collect();
+    format!(" (extends chain: {})", names.join(" → "))
+}
+
+/// Resolve the scenario `text` read from `source` (see the module docs).
+pub fn resolve(catalog: &Catalog, source: Source, text: &str) -> Result<Resolved, ScenarioError> {
+    let mut chain = vec![source];
+    let (value, is_abstract) = resolve_chain(catalog, text, &mut chain)?;
+    Ok(Resolved {
+        value: Value::Object(value),
+        is_abstract,
+        chain: chain.iter().map(Source::display_name).collect(),
+    })
+}
+
+/// Take a top-level field of `obj` that must be of one JSON kind.
+fn take_field<'a, T>(
+    obj: &'a mut Map<String, Value>,
+    key: &str,
+    file: &str,
+    expected: &str,
+    get: impl Fn(&Value) -> Option<T>,
+) -> Result<Option<T>, ScenarioError> {
+    let Some(v) = obj.remove(key) else {
+        return Ok(None);
+    };
+    get(&v)
+        .map(Some)
+        .ok_or_else(|| ScenarioError::new(file, key, format!("{v} is not {expected}")))
+}
+
+/// Resolve the last file of `chain` (whose text is `text`), pushing its bases onto `chain`.
+fn resolve_chain(
+    catalog: &Catalog,
+    text: &str,
+    chain: &mut Vec<Source>,
+) -> Result<(Map<String, Value>, bool), ScenarioError> {
+    let me = chain.last().cloned().unwrap_or(Source::Inline);
+    let file = me.display_name();
+    let value: Value = serde_json::from_str(text).map_err(|e| {
+        ScenarioError::new(
+            &file,
+            "",
+            json_syntax_message(&e) + &chain_suffix(&chain[..]),
+        )
+    })?;
+    let Value::Object(mut obj) = value else {
+        return Err(ScenarioError::new(
+            &file,
+            "",
+            format!(
+                "expected a JSON object (a scenario), got {}{}",
+                kind(&value),
+                chain_suffix(chain)
+            ),
+        ));
+    };
+    take_field(&mut obj, SCHEMA, &file, "a string (a schema URI or path)", |v| {
+        v.as_str().map(str::to_owned)
+    })?;
+    let is_abstract =
+        take_field(&mut obj, ABSTRACT, &file, "true or false", Value::as_bool)?.unwrap_or(false);
+    let extends = take_field(&mut obj, EXTENDS, &file, "a string (a base scenario)", |v| {
+        v.as_str().map(str::to_owned)
+    })?;
+    let set = take_field(
+        &mut obj,
+        SET,
+        &file,
+        "an object of {\"json.path\": value}",
+        |v| v.as_object().cloned(),
+    )?;
+
+    let mut merged = match extends {
+        None => obj,
+        Some(base_name) => {
+            let (base, base_text) = find_base(catalog, &me, &base_name, chain)?;
+            chain.push(base);
+            // The base's own `abstract` is not inherited.
+            let (mut base_obj, _) = resolve_chain(catalog, &base_text, chain)?;
+            for (k, v) in obj {
+                base_obj.insert(k, v);
+            }
+            base_obj
+        }
+    };
+    if let Some(set) = set {
+        merged = apply_set(merged, &set, &file, chain)?;
+    }
+    Ok((merged, is_abstract))
+}
+
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+/// Locate `name`, the base of `me`: a file relative to `me`'s directory (or an absolute
+/// path), else an embedded scenario. Checks for a cycle through `chain`.
+fn find_base(
+    catalog: &Catalog,
+    me: &Source,
+    name: &str,
+    chain: &[Source],
+) -> Result<(Source, String), ScenarioError> {
+    let file = me.display_name();
+    let here = match me {
+        Source::File(p) => Some(p.parent().unwrap_or(Path::new("")).join(name)),
+        Source::Inline => Some(PathBuf::from(name)).filter(|p| p.is_absolute()),
+        Source::Embedded(_) => None,
+    };
+    let found = match &here {
+        Some(p) if p.is_file() => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                ScenarioError::new(
+                    &file,
+                    EXTENDS,
+                    format!(
+                        "cannot read base {}: {e}{}",
+                        p.display(),
+                        chain_suffix(chain)
+                    ),
+                )
+            })?;
+            (Source::File(p.clone()), text)
+        }
+        _ => {
+            let stem = name.trim_end_matches(".json");
+            let bytes = catalog.embedded_scenario(stem).ok_or_else(|| {
+                let looked = here.as_ref().map_or_else(String::new, |p| {
+                    format!("no file {} and ", p.display())
+                });
+                ScenarioError::new(
+                    &file,
+                    EXTENDS,
+                    format!(
+                        "base \"{name}\" not found: {looked}no embedded scenario of that name \
+                         (embedded: {}){}",
+                        catalog.all_scenario_names().join(", "),
+                        chain_suffix(chain)
+                    ),
+                )
+            })?;
+            let text = String::from_utf8(bytes.to_vec()).map_err(|e| {
+                ScenarioError::new(&file, EXTENDS, format!("base \"{name}\" is not UTF-8: {e}"))
+            })?;
+            (Source::Embedded(stem.to_owned()), text)
+        }
+    };
+    let key = found.0.key();
+    if chain.iter().any(|s| s.key() == key) {
+        let mut names: Vec<String> = chain.iter().map(Source::display_name).collect();
+        names.push(found.0.display_name());
+        return Err(ScenarioError::new(
+            &file,
+            EXTENDS,
+            format!(
+                "\"{name}\" closes a cycle of extends: {}",
+                names.join(" → ")
+            ),
+        ));
+    }
+    Ok(found)
+}
+
+/// Apply `set` to `merged` (see the module docs, step 4).
+fn apply_set(
+    merged: Map<String, Value>,
+    set: &Map<String, Value>,
+    file: &str,
+    chain: &[Source],
+) -> Result<Map<String, Value>, ScenarioError> {
+    let merged = Value::Object(merged);
+    // A complete scenario: the paths of `arns show` (defaults filled in).
+    let mut target = serde_json::from_value::<Scenario>(merged.clone())
+        .ok()
+        .and_then(|s| serde_json::to_value(s).ok())
+        .unwrap_or(merged);
+    for (text, value) in set {
+        let at = format!("{SET}.\"{text}\"");
+        let path = JsonPath::parse(text)
+            .map_err(|e| ScenarioError::new(file, &at, format!("{e}{}", chain_suffix(chain))))?;
+        if let Err((_prefix, why)) = path.lookup(&target) {
+            return Err(ScenarioError::new(
+                file,
+                &at,
+                format!(
+                    "no such value in the base: {why}{}",
+                    chain_suffix(chain)
+                ),
+            ));
+        }
+        if let Some(slot) = target.pointer_mut(&path.pointer()) {
+            *slot = value.clone();
+        }
+    }
+    match target {
+        Value::Object(m) => Ok(m),
+        other => Err(ScenarioError::new(
+            file,
+            "",
+            format!("expected a JSON object, got {}", kind(&other)),
+        )),
+    }
+}
+
+/// The resolved form `arns show` prints: a complete scenario with defaults filled in, or, for
+/// an abstract base, what its chain writes (still marked `"abstract": true`).
+pub fn show_value(resolved: Resolved) -> Result<Value, ScenarioError> {
+    if resolved.is_abstract {
+        let mut v = resolved.value;
+        if let Value::Object(m) = &mut v {
+            m.insert(ABSTRACT.to_owned(), Value::Bool(true));
+        }
+        return Ok(v);
+    }
+    let scenario = resolved.into_scenario()?;
+    serde_json::to_value(&scenario).map_err(|e| ScenarioError::new("", "", e.to_string()))
+}
