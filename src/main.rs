@@ -2,7 +2,8 @@
 //! MuJoCo 2.2), list/validate/show scenario files.
 //!
 //! Exit codes: 0 success, 1 runtime failure (MuJoCo error, divergence, I/O while running),
-//! 2 bad input (scenario, model, output path), 130 / 143 interrupted by SIGINT / SIGTERM.
+//! 2 bad input (scenario, model, output path), 3 `arns check` found pain-class transitions
+//! that drifted from their golden, 130 / 143 interrupted by SIGINT / SIGTERM.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -59,11 +60,17 @@ enum Command {
         /// Scenario file or embedded name.
         scenario: String,
     },
-    /// Print a scenario's resolved JSON (all defaults filled in), to copy and edit.
+    /// Print a scenario's resolved JSON (`extends` and `set` applied, all defaults filled in,
+    /// no `extends`/`set`/`$schema`), to copy and edit.
     Show {
         /// Scenario file or embedded name.
         scenario: String,
     },
+    /// Print the JSON Schema (draft 2020-12) of scenario files (units and ranges in the
+    /// descriptions; the rules between fields that it cannot express are listed in it).
+    Schema,
+    /// Run scenarios and compare their pain-class transitions with their goldens.
+    Check(commands::check::Args),
     /// Run tissue → spiking → interpretation (no MuJoCo) on a recorded stimulus CSV.
     Replay(commands::replay::Args),
     /// Run a family of scenario variants (cartesian product of --set values) in parallel.
@@ -133,11 +140,26 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             Ok(0)
         }
         Command::Show { scenario } => {
-            let loaded = CATALOG.load_scenario(&scenario).map_err(bad_input)?;
-            let text = serde_json::to_string_pretty(&loaded.scenario).map_err(runtime)?;
+            let (resolved, _) = CATALOG.resolve_scenario(&scenario).map_err(bad_input)?;
+            let text = if resolved.is_abstract {
+                // An abstract base: what its chain writes, still marked abstract.
+                let mut v = resolved.value;
+                v[harness::compose::ABSTRACT] = true.into();
+                serde_json::to_string_pretty(&v)
+            } else {
+                serde_json::to_string_pretty(&resolved.into_scenario().map_err(bad_input)?)
+            }
+            .map_err(runtime)?;
             println!("{text}");
             Ok(0)
         }
+        Command::Schema => {
+            let text = serde_json::to_string_pretty(&harness::schema::scenario_schema())
+                .map_err(runtime)?;
+            println!("{text}");
+            Ok(0)
+        }
+        Command::Check(a) => commands::check::main(a),
         Command::Replay(a) => commands::replay::main(a),
         Command::Sweep(a) => commands::sweep::main(a),
         Command::Compare(a) => commands::compare::main(a),

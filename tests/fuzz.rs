@@ -34,15 +34,17 @@ use serde_json::Value;
 // Scenario parser
 // ---------------------------------------------------------------------------------------
 
+/// Every embedded scenario, resolved as `arns show` prints it (the parser reads no
+/// `extends`: that is the catalog's, before parsing).
 fn embedded_scenarios() -> Vec<(String, String)> {
     common::CATALOG
-        .scenarios
-        .iter()
-        .filter(|(p, _)| p.ends_with(".json") && !p.ends_with(harness::catalog::GOLDEN_SUFFIX))
-        .map(|(p, c)| {
+        .scenario_names()
+        .into_iter()
+        .map(|name| {
+            let scenario = common::load(name).scenario;
             (
-                p.trim_end_matches(".json").to_owned(),
-                String::from_utf8(c.to_vec()).unwrap(),
+                name.to_owned(),
+                serde_json::to_string_pretty(&scenario).unwrap(),
             )
         })
         .collect()

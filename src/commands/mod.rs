@@ -1,7 +1,10 @@
-//! Subcommands beyond `run`/`list`/`validate`/`show` (those live in main.rs), one module each.
+//! Subcommands beyond `run`/`list`/`validate`/`show`/`schema` (those live in main.rs), one
+//! module each.
 
+pub mod check;
 pub mod compare;
 pub mod figures;
+pub mod junit;
 pub mod live;
 pub mod replay;
 pub mod sweep;

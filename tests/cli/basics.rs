@@ -100,15 +100,7 @@ fn run_prints_transitions_and_writes_summary_matching_the_schema() {
 
 /// Write a variant of an embedded scenario with one JSON edit, return its path.
 fn variant(dir: &Path, file: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {
-    let mut v: serde_json::Value = serde_json::from_slice(
-        common::CATALOG
-            .scenarios
-            .iter()
-            .find(|(p, _)| *p == "paper-fig5.json")
-            .unwrap()
-            .1,
-    )
-    .unwrap();
+    let mut v = serde_json::to_value(&common::load("paper-fig5").scenario).unwrap();
     edit(&mut v);
     let path = dir.join(file);
     std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();

@@ -18,19 +18,14 @@ use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 
-fn data_dir() -> PathBuf {
+pub(crate) fn data_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reliability")
 }
 
+/// An embedded scenario resolved as `arns show` prints it (`extends` and `set` applied,
+/// defaults filled in).
 fn embedded_json(name: &str) -> Value {
-    let file = format!("{name}.json");
-    let bytes = common::CATALOG
-        .scenarios
-        .iter()
-        .find(|(p, _)| *p == file)
-        .unwrap_or_else(|| panic!("{file} not embedded"))
-        .1;
-    serde_json::from_slice(bytes).unwrap()
+    serde_json::to_value(&common::load(name).scenario).unwrap()
 }
 
 fn fig5() -> Value {
@@ -81,11 +76,11 @@ fn listing(dir: &Path) -> BTreeSet<String> {
 
 /// One bad-input case: files to write into a fresh directory, the command line, and the
 /// substrings its stderr must contain.
-struct Case {
-    name: &'static str,
-    input: String,
-    files: Vec<(String, String)>,
-    args: Vec<String>,
+pub(crate) struct Case {
+    pub(crate) name: &'static str,
+    pub(crate) input: String,
+    pub(crate) files: Vec<(String, String)>,
+    pub(crate) args: Vec<String>,
     needles: Vec<String>,
 }
 
@@ -705,7 +700,7 @@ fn cases_6() -> Vec<Case> {
 /// Every bad-input case, sorted by name. `cases_1` … `cases_6` hold them in the order of their
 /// sections (JSON shape, physical values, events, robot wiring, models, scenario argument,
 /// outputs, command line, output paths), a few sections per function.
-fn cases() -> Vec<Case> {
+pub(crate) fn cases() -> Vec<Case> {
     let mut c: Vec<Case> = [
         cases_1(),
         cases_2(),

@@ -168,14 +168,22 @@ fn resolve_chain(
             ),
         ));
     };
-    take_field(&mut obj, SCHEMA, &file, "a string (a schema URI or path)", |v| {
-        v.as_str().map(str::to_owned)
-    })?;
+    take_field(
+        &mut obj,
+        SCHEMA,
+        &file,
+        "a string (a schema URI or path)",
+        |v| v.as_str().map(str::to_owned),
+    )?;
     let is_abstract =
         take_field(&mut obj, ABSTRACT, &file, "true or false", Value::as_bool)?.unwrap_or(false);
-    let extends = take_field(&mut obj, EXTENDS, &file, "a string (a base scenario)", |v| {
-        v.as_str().map(str::to_owned)
-    })?;
+    let extends = take_field(
+        &mut obj,
+        EXTENDS,
+        &file,
+        "a string (a base scenario)",
+        |v| v.as_str().map(str::to_owned),
+    )?;
     let set = take_field(
         &mut obj,
         SET,
@@ -246,9 +254,9 @@ fn find_base(
         _ => {
             let stem = name.trim_end_matches(".json");
             let bytes = catalog.embedded_scenario(stem).ok_or_else(|| {
-                let looked = here.as_ref().map_or_else(String::new, |p| {
-                    format!("no file {} and ", p.display())
-                });
+                let looked = here
+                    .as_ref()
+                    .map_or_else(String::new, |p| format!("no file {} and ", p.display()));
                 ScenarioError::new(
                     &file,
                     EXTENDS,
@@ -303,10 +311,7 @@ fn apply_set(
             return Err(ScenarioError::new(
                 file,
                 &at,
-                format!(
-                    "no such value in the base: {why}{}",
-                    chain_suffix(chain)
-                ),
+                format!("no such value in the base: {why}{}", chain_suffix(chain)),
             ));
         }
         if let Some(slot) = target.pointer_mut(&path.pointer()) {
@@ -321,18 +326,4 @@ fn apply_set(
             format!("expected a JSON object, got {}", kind(&other)),
         )),
     }
-}
-
-/// The resolved form `arns show` prints: a complete scenario with defaults filled in, or, for
-/// an abstract base, what its chain writes (still marked `"abstract": true`).
-pub fn show_value(resolved: Resolved) -> Result<Value, ScenarioError> {
-    if resolved.is_abstract {
-        let mut v = resolved.value;
-        if let Value::Object(m) = &mut v {
-            m.insert(ABSTRACT.to_owned(), Value::Bool(true));
-        }
-        return Ok(v);
-    }
-    let scenario = resolved.into_scenario()?;
-    serde_json::to_value(&scenario).map_err(|e| ScenarioError::new("", "", e.to_string()))
 }

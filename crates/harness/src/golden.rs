@@ -70,8 +70,22 @@ impl Golden {
             file: origin.to_owned(),
             message,
         };
-        let mut de = serde_json::Deserializer::from_slice(bytes);
-        let golden: Golden = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let value: serde_json::Value = serde_json::from_slice(bytes)
+            .map_err(|e| err(crate::scenario::json_syntax_message(&e)))?;
+        // The version first: a newer file's new fields are then reported as a newer version.
+        match value.get("format") {
+            None => {}
+            Some(v) => match v.as_u64() {
+                Some(n) if (1..=u64::from(FORMAT_VERSION)).contains(&n) => {}
+                _ => {
+                    return Err(err(format!(
+                        "at `format`: version {v} is not one this program reads (1 to \
+                         {FORMAT_VERSION})"
+                    )))
+                }
+            },
+        }
+        let golden: Golden = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
             if path == "." {
@@ -80,12 +94,6 @@ impl Golden {
                 err(format!("at `{path}`: {inner}"))
             }
         })?;
-        if golden.format == 0 || golden.format > FORMAT_VERSION {
-            return Err(err(format!(
-                "at `format`: version {} is not one this program reads (1 to {FORMAT_VERSION})",
-                golden.format
-            )));
-        }
         if !(golden.tolerance_s.is_finite() && golden.tolerance_s >= 0.0) {
             return Err(err(format!(
                 "at `tolerance_s`: {} is not a finite number ≥ 0 (seconds)",
@@ -239,7 +247,7 @@ mod tests {
         let g = Golden::parse(old, "old.json").unwrap();
         assert_eq!(g.format, 1);
         assert_eq!(g.transitions, vec![tr(2.253, PainClass::I, PainClass::II)]);
-        let newer = br#"{"format": 2, "tolerance_s": 0.005, "transitions": []}"#;
+        let newer = br#"{"format": 2, "tolerance_s": 0.005, "transitions": [], "patches": []}"#;
         let e = Golden::parse(newer, "new.json").unwrap_err().to_string();
         assert!(e.contains("new.json") && e.contains("version 2"), "{e}");
         let bad = br#"{"tolerance_s": -1, "transitions": []}"#;
@@ -271,7 +279,10 @@ mod tests {
         );
         let text = d[0].describe(0.005);
         assert!(text.contains("#2") && text.contains("II → III"), "{text}");
-        assert!(text.contains("+10.000 ms") && text.contains("5.000 ms"), "{text}");
+        assert!(
+            text.contains("+10.000 ms") && text.contains("5.000 ms"),
+            "{text}"
+        );
         // II never reached III: III → I missing too, II → I unexpected.
         let skipped = [tr(1.0, I, II), tr(2.0, II, I)];
         let d = compare(&golden, &skipped, 0.005);

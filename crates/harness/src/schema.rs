@@ -133,7 +133,10 @@ fn add_range_text(v: &mut Value) {
                 (Some(a), Some(b)) if a == b => parts.push(format!("exactly {a} entries")),
                 _ => {
                     if let Some(a) = lo {
-                        parts.push(format!("at least {a} entr{}", if a == 1.0 { "y" } else { "ies" }));
+                        parts.push(format!(
+                            "at least {a} entr{}",
+                            if a == 1.0 { "y" } else { "ies" }
+                        ));
                     }
                     if let Some(b) = hi {
                         parts.push(format!("at most {b} entries"));
