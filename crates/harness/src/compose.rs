@@ -127,8 +127,8 @@ pub fn resolve(catalog: &Catalog, source: Source, text: &str) -> Result<Resolved
 }
 
 /// Take a top-level field of `obj` that must be of one JSON kind.
-fn take_field<'a, T>(
-    obj: &'a mut Map<String, Value>,
+fn take_field<T>(
+    obj: &mut Map<String, Value>,
     key: &str,
     file: &str,
     expected: &str,
@@ -325,5 +325,79 @@ fn apply_set(
             "",
             format!("expected a JSON object, got {}", kind(&other)),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CATALOG: Catalog = Catalog {
+        models: &[],
+        scenarios: &[
+            (
+                "base.json",
+                br#"{"$schema": "s.json", "abstract": true, "robot": {"joints": ["a", "b"]},
+                     "events": [{"at_s": 1}, {"at_s": 2}], "duration_s": 5}"#,
+            ),
+            (
+                "child.json",
+                br#"{"extends": "base.json", "duration_s": 7, "events": [{"at_s": 3}],
+                     "set": {"robot.joints[1]": "c", "events[0].at_s": 4}}"#,
+            ),
+            ("loop-a.json", br#"{"extends": "loop-b"}"#),
+            ("loop-b.json", br#"{"extends": "loop-a"}"#),
+        ],
+    };
+
+    fn resolve_embedded(name: &str) -> Result<Resolved, ScenarioError> {
+        let text = std::str::from_utf8(CATALOG.embedded_scenario(name).unwrap()).unwrap();
+        resolve(&CATALOG, Source::Embedded(name.to_owned()), text)
+    }
+
+    #[test]
+    fn fields_replace_the_base_whole_and_set_changes_single_elements() {
+        let r = resolve_embedded("child").unwrap();
+        assert!(!r.is_abstract, "abstract is not inherited");
+        assert_eq!(
+            r.value,
+            serde_json::json!({"robot": {"joints": ["a", "c"]}, "events": [{"at_s": 4}],
+                               "duration_s": 7})
+        );
+        assert_eq!(
+            r.chain_text(),
+            "child (embedded scenario) → base (embedded scenario)"
+        );
+        assert!(resolve_embedded("base").unwrap().is_abstract);
+    }
+
+    #[test]
+    fn cycles_missing_bases_and_missing_paths_name_the_chain() {
+        let e = resolve_embedded("loop-a").unwrap_err().to_string();
+        assert!(
+            e.contains("cycle")
+                && e.contains("loop-a (embedded scenario) → loop-b (embedded scenario) → loop-a"),
+            "{e}"
+        );
+        let text = r#"{"extends": "child", "set": {"robot.joints[2]": "x"}}"#;
+        let e = resolve(&CATALOG, Source::Inline, text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("set.\"robot.joints[2]\"") && e.contains("out of range"),
+            "{e}"
+        );
+        assert!(
+            e.contains("scenario JSON → child (embedded scenario) → base"),
+            "{e}"
+        );
+        let e = resolve(&CATALOG, Source::Inline, r#"{"extends": "nope"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("at `extends`") && e.contains("\"nope\" not found"),
+            "{e}"
+        );
+        assert!(e.contains("base, child, loop-a, loop-b"), "{e}");
     }
 }
