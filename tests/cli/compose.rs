@@ -90,7 +90,7 @@ fn a_file_extends_an_embedded_scenario_and_a_relative_file_and_sets_one_element(
     .unwrap();
     std::fs::write(
         d.join("mine.json"),
-        r#"{"extends": "bases/soft.json", "name": "mine", "duration_s": 3.0,
+        r#"{"extends": "bases/soft.json", "name": "mine", "duration_s": 20.0,
             "set": {"arns.control.classes[2].k_q.p": 0.5, "events[1].at_s": 1.25}}"#,
     )
     .unwrap();
@@ -102,7 +102,7 @@ fn a_file_extends_an_embedded_scenario_and_a_relative_file_and_sets_one_element(
     // Exactly the five changes, nothing else.
     let mut expected = base.clone();
     expected["name"] = "mine".into();
-    expected["duration_s"] = 3.0.into();
+    expected["duration_s"] = 20.0.into();
     expected["arns"]["control"]["classes"][1]["k_k"]["xi"] = 60.0.into();
     expected["arns"]["control"]["classes"][2]["k_q"]["p"] = 0.5.into();
     expected["events"][1]["at_s"] = 1.25.into();
