@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(required = true, value_name = "SCENARIO")]
     pub scenarios: Vec<String>,
     /// Allowed |t_run − t_golden| per transition, s (≥ 0); overrides the goldens' own.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Write each scenario's golden from this run instead of comparing.
     #[arg(long)]
