@@ -257,7 +257,9 @@ fn the_schema_coverage_table_classifies_every_reliability_case() {
     let (mut by_schema, mut by_validate) = (0, 0);
     for (name, dir, scenario) in &cases {
         let class = match scenario {
-            None => "not in a scenario file (command line, scenario argument, output path)".to_owned(),
+            None => {
+                "not in a scenario file (command line, scenario argument, output path)".to_owned()
+            }
             Some(file) => match classify(verdicts.get(&dir.join(file)), dir, file) {
                 "schema" => {
                     by_schema += 1;
