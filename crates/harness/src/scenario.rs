@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use arns_core::ArnsConfig;
 use serde::{Deserialize, Serialize};
 
-/// A scenario as written in `scenarios/*.json`.
+/// A scenario as serde reads it: a scenario file with its `extends` and `set` resolved
+/// ([`crate::compose`]; `arns show` prints this form).
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -310,7 +311,8 @@ pub(crate) fn resolve_name(
 pub use arns_io::json_syntax_message;
 
 /// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are
-/// checked here; model-dependent checks happen in [`crate::prepare::Prepared::new`].
+/// checked here; model-dependent checks happen in [`crate::prepare::Prepared::new`]. The text
+/// is a resolved scenario: `extends`/`set` are resolved by [`crate::catalog::Catalog`] first.
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
     let value: serde_json::Value = serde_json::from_str(text)
         .map_err(|e| ScenarioError::new(origin, "", json_syntax_message(&e)))?;
