@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
 # check-jsonschema (PyPI), the independent validator of the scenario JSON Schema tests
 # (tests/cli/schema.rs).
-command -v check-jsonschema >/dev/null || python3 -m pip install -q "check-jsonschema==0.40.0"
+python3 -c "import check_jsonschema" 2>/dev/null || python3 -m pip install -q "check-jsonschema==0.40.0"
 # The Rerun CLI for the live-stream tests (a real gRPC receiver, rrd compare/verify).
 ARNS_RERUN="$(bash scripts/setup-rerun.sh)"
 export ARNS_RERUN

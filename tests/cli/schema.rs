@@ -44,10 +44,18 @@ fn write_or_check(rel: &str, text: &str) {
     );
 }
 
+/// `python3 -m check_jsonschema` (PyPI's check-jsonschema, run as a module so that no
+/// console-script directory needs to be on PATH).
+fn check_jsonschema_command() -> Command {
+    let mut c = Command::new("python3");
+    c.args(["-m", "check_jsonschema"]);
+    c
+}
+
 /// Validate `files` against the committed `scenario.schema.json` with `check-jsonschema`
 /// (one call); returns each invalid file's complaints (a file not in the map is valid).
 fn check_jsonschema(files: &[PathBuf]) -> BTreeMap<PathBuf, Vec<String>> {
-    let o = Command::new("check-jsonschema")
+    let o = check_jsonschema_command()
         .arg("--schemafile")
         .arg(root().join("scenario.schema.json"))
         .args(["--output-format", "json"])
@@ -125,7 +133,7 @@ fn the_committed_schema_is_what_arns_schema_prints() {
 #[test]
 fn every_embedded_scenario_validates_as_committed_and_resolved() {
     // The schema itself is a valid draft 2020-12 schema.
-    let o = Command::new("check-jsonschema")
+    let o = check_jsonschema_command()
         .arg("--check-metaschema")
         .arg(root().join("scenario.schema.json"))
         .output()
