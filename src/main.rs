@@ -68,6 +68,8 @@ enum Command {
     Replay(commands::replay::Args),
     /// Run a family of scenario variants (cartesian product of --set values) in parallel.
     Sweep(commands::sweep::Args),
+    /// Merge the shards of a sweep (`sweep --shard`) into the unsharded sweep's files.
+    SweepMerge(commands::sweep_merge::Args),
     /// Run a scenario with the aRNS and with the baseline threshold reflex; compare.
     Compare(commands::compare::Args),
     /// Reproduce the paper's figures 5, 7, 8, 9 and a Fig.-11-like LWR4+ plot as PNG files.
@@ -140,6 +142,7 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
         }
         Command::Replay(a) => commands::replay::main(a),
         Command::Sweep(a) => commands::sweep::main(a),
+        Command::SweepMerge(a) => commands::sweep_merge::main(a),
         Command::Compare(a) => commands::compare::main(a),
         Command::Figures(a) => commands::figures::main(a),
         Command::Run {

@@ -5,6 +5,7 @@ pub mod figures;
 pub mod live;
 pub mod replay;
 pub mod sweep;
+pub mod sweep_merge;
 
 /// An error with the exit code it maps to (2 bad input, 1 runtime failure).
 #[derive(Debug)]

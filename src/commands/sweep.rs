@@ -7,7 +7,10 @@
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
-use harness::sweep::{self, Axis, Plan, Shard, SweepOptions, VariantEntry, VariantStatus};
+use harness::sweep::scheduler::{self, AutoShard};
+use harness::sweep::{
+    self, Axis, Plan, Provenance, Shard, SweepOptions, VariantEntry, VariantStatus,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{bad_input, dir_name, runtime, Failure};
@@ -24,10 +27,21 @@ inside brackets or strings do not split); a value that is not JSON and has no JS
 punctuation is taken as a bare string. Several --set give the cartesian product, the first \
 --set varying slowest: variant v000 takes every first value.
 
-Writes DIR/vNNN.csv, DIR/vNNN.summary.json and the index DIR/sweep.json \
-(DIR/sweep.shard-K-of-N.json with --shard). Exit codes: 0 all variants completed, 1 a variant \
-failed (diverged, MuJoCo error, I/O), 2 bad input (including a variant that does not fit its \
-model), 130/143 interrupted.")]
+Writes DIR/vNNN.csv, DIR/vNNN.summary.json, the index DIR/sweep.json and the table \
+DIR/sweep.csv (DIR/sweep.shard-K-of-N.json and .csv with --shard; merge shards with \
+`arns sweep-merge`). A variant that an earlier run of the same plan, shard and program into \
+DIR completed, with its files still there, is not run again (--rerun runs it anyway), so a \
+stopped or preempted sweep resumes where it stopped.
+
+--shard auto reads the shard from a Slurm job array (K = (SLURM_ARRAY_TASK_ID − \
+SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP, N = SLURM_ARRAY_TASK_COUNT; list-style arrays \
+such as --array=1,3,7 are refused) or a Kubernetes Indexed Job (K = JOB_COMPLETION_INDEX, N \
+= --shard-count or ARNS_SHARD_COUNT). For PBS or LSF pass --shard K/N from PBS_ARRAY_INDEX or \
+LSB_JOBINDEX.
+
+Exit codes: 0 all variants completed, 1 a variant failed (diverged, MuJoCo error, I/O), 2 bad \
+input (including a variant that does not fit its model, and --shard auto without usable \
+job-array variables or with more shards than variants), 130/143 interrupted.")]
 pub struct Args {
     /// Scenario file (JSON) or embedded scenario name (see `arns list`).
     pub scenario: String,
@@ -40,9 +54,51 @@ pub struct Args {
     /// Output directory [default: sweep-<scenario name>/].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Run only the variants whose index ≡ K (mod N), 0 ≤ K < N (for job arrays).
-    #[arg(long, value_name = "K/N")]
+    /// Run only the variants whose index ≡ K (mod N), 0 ≤ K < N (for job arrays); `auto`
+    /// takes K and N from a Slurm job array or a Kubernetes Indexed Job (see below).
+    #[arg(long, value_name = "K/N|auto")]
     pub shard: Option<String>,
+    /// N for `--shard auto` in a Kubernetes Indexed Job (its `completions`); default: the
+    /// variable ARNS_SHARD_COUNT. Must agree with SLURM_ARRAY_TASK_COUNT in a Slurm array.
+    #[arg(long, value_name = "N", requires = "shard",
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub shard_count: Option<u32>,
+    /// Run every variant, also those an earlier run into DIR completed.
+    #[arg(long)]
+    pub rerun: bool,
+}
+
+/// The program, its version, its MuJoCo and the git commit it was built from (captured by
+/// `build.rs`, absent when built outside a git checkout without ARNS_GIT_REVISION).
+pub fn provenance() -> Provenance {
+    Provenance::new(
+        env!("CARGO_PKG_NAME"),
+        env!("CARGO_PKG_VERSION"),
+        option_env!("ARNS_BUILD_GIT_REVISION"),
+    )
+}
+
+/// `--shard K/N`, or `--shard auto` resolved from the environment and checked against the
+/// plan's size.
+fn resolve_shard(args: &Args, variants: usize) -> Result<Option<Shard>, Failure> {
+    match args.shard.as_deref().map(str::trim) {
+        None => Ok(None),
+        Some("auto") => {
+            let lookup = |name: &str| std::env::var(name).ok();
+            let count = args.shard_count.map(|n| n as usize);
+            let auto: AutoShard = scheduler::auto_shard(&lookup, count).map_err(bad_input)?;
+            auto.check_fits(variants).map_err(bad_input)?;
+            Ok(Some(auto.shard))
+        }
+        Some(spec) => {
+            if args.shard_count.is_some() {
+                return Err(bad_input(anyhow::anyhow!(
+                    "--shard-count is for --shard auto; --shard {spec} gives N itself"
+                )));
+            }
+            Shard::parse(spec).map(Some).map_err(bad_input)
+        }
+    }
 }
 
 fn line(e: &VariantEntry) -> String {
@@ -76,12 +132,9 @@ fn line(e: &VariantEntry) -> String {
 
 /// Entry point.
 pub fn main(args: Args) -> Result<u8, Failure> {
-    let shard = args
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(bad_input)?;
+    if let Some(spec) = args.shard.as_deref().filter(|s| s.trim() != "auto") {
+        Shard::parse(spec).map_err(bad_input)?;
+    }
     let axes = args
         .set
         .iter()
@@ -90,8 +143,10 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         .map_err(bad_input)?;
     let loaded = CATALOG.load_scenario(&args.scenario).map_err(bad_input)?;
     let plan = Plan::new(&loaded, axes).map_err(bad_input)?;
+    let shard = resolve_shard(&args, plan.variants.len())?;
     let out_dir = args
         .out
+        .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep-{}", dir_name(&plan.scenario))));
     std::fs::create_dir_all(&out_dir).map_err(|e| {
         bad_input(anyhow::anyhow!(
@@ -141,8 +196,11 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         shard,
         interrupt: Some(&signal),
         on_done: Some(&on_done),
+        provenance: provenance(),
+        resume: !args.rerun,
     };
-    let index = sweep::run(&CATALOG, &plan, &opts).map_err(runtime)?;
+    let sweep::SweepRun { index, reused } =
+        sweep::run(&CATALOG, &plan, &opts).map_err(runtime)?;
     bar.finish_and_clear();
 
     for e in &index.variants {
@@ -153,7 +211,20 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         .iter()
         .filter(|v| v.status == VariantStatus::COMPLETED)
         .count();
-    let index_file = shard.map_or_else(|| sweep::INDEX_FILE.to_owned(), |s| s.index_file());
+    let index_file = sweep::index_file(shard);
+    if reused > 0 {
+        println!(
+            "{reused} of {} variants were already complete in {} (an earlier run of this plan \
+             by this program) and were not run again{}",
+            index.variants.len(),
+            out_dir.display(),
+            if reused == index.variants.len() {
+                "; nothing to do (--rerun runs them anyway)"
+            } else {
+                ""
+            }
+        );
+    }
     println!(
         "sweep {}: {} of {} variants{} completed on {jobs} thread(s); index {}",
         index.scenario,

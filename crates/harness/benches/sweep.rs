@@ -74,9 +74,11 @@ fn time_sweep(catalog: &Catalog, plan: &Plan, jobs: usize, dir: &Path) -> (f64, 
         shard: None,
         interrupt: None,
         on_done: None,
+        provenance: sweep::Provenance::new("sweep-bench", env!("CARGO_PKG_VERSION"), None),
+        resume: false,
     };
     let (t0, c0) = (Instant::now(), cpu_seconds());
-    let index = sweep::run(catalog, plan, &opts).expect("sweep");
+    let index = sweep::run(catalog, plan, &opts).expect("sweep").index;
     let (dt, dc) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
     assert!(
         index.variants.iter().all(|v| v.complete),

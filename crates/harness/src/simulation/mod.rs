@@ -37,7 +37,7 @@ use crate::sense::{ContactSample, TissueSensor};
 use crate::thermal::ThermalSensor;
 
 /// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 #[derive(strum::IntoStaticStr)]
 #[strum(serialize_all = "snake_case")]

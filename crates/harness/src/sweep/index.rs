@@ -1,11 +1,48 @@
 //! The sweep index: how each variant ended and where its files are (`sweep.json`, or one
-//! file per shard).
+//! file per shard), which plan it belongs to and which program wrote it. Read back by
+//! [`super::merge`] and by a re-run that resumes a sweep.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
-use super::{Assignment, Axis, Shard};
+use super::{Assignment, Axis, JsonPath, Shard};
 use crate::record::summary::{Peak, Transition};
 use crate::simulation::Status;
+
+/// Which program wrote an index: two indexes of one plan written by different programs (or
+/// MuJoCo libraries) may hold different traces, so they are never merged or resumed into
+/// one another.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The program's name (`arns`).
+    pub program: String,
+    /// Its version (`CARGO_PKG_VERSION`).
+    pub program_version: String,
+    /// The MuJoCo library it ran with (`mj_version()`, e.g. `2.2.2`).
+    pub mujoco_version: String,
+    /// The git commit it was built from, when known (see the root `build.rs`).
+    pub git_revision: Option<String>,
+}
+
+impl Provenance {
+    /// `program` at `program_version` (built from `git_revision`), with the loaded MuJoCo.
+    pub fn new(program: &str, program_version: &str, git_revision: Option<&str>) -> Self {
+        Self {
+            program: program.to_owned(),
+            program_version: program_version.to_owned(),
+            mujoco_version: mujoco::version_string(),
+            git_revision: git_revision.map(str::to_owned),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for JsonPath {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        JsonPath::parse(&text).map_err(serde::de::Error::custom)
+    }
+}
 
 /// How a variant ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -21,6 +58,32 @@ pub enum VariantStatus {
     /// `completed`, `diverged`, `failed`, `interrupted`).
     #[serde(untagged)]
     Ran(Status),
+}
+
+impl<'de> Deserialize<'de> for VariantStatus {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        #[derive(Deserialize)]
+        #[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+        enum Own {
+            NotRun { signal: i32 },
+            Invalid { message: String },
+            IoError { message: String },
+        }
+        let v = Value::deserialize(d)?;
+        match v.get("kind").and_then(Value::as_str) {
+            Some("not_run" | "invalid" | "io_error") => {
+                Ok(match Own::deserialize(v).map_err(D::Error::custom)? {
+                    Own::NotRun { signal } => Self::NotRun { signal },
+                    Own::Invalid { message } => Self::Invalid { message },
+                    Own::IoError { message } => Self::IoError { message },
+                })
+            }
+            _ => Status::deserialize(v)
+                .map(Self::Ran)
+                .map_err(D::Error::custom),
+        }
+    }
 }
 
 impl VariantStatus {
@@ -48,7 +111,8 @@ impl VariantStatus {
 }
 
 /// One variant in the index.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct VariantEntry {
     pub index: usize,
     pub name: String,
@@ -67,13 +131,20 @@ pub struct VariantEntry {
 }
 
 /// The sweep index (`sweep.json`, or `sweep.shard-K-of-N.json` for one shard). Contains
-/// nothing that depends on the number of threads, so it is deterministic too.
-#[derive(Debug, Clone, Serialize)]
+/// nothing that depends on the number of threads or shards, the time or the host, so it is
+/// deterministic too, and the merge of a plan's shard indexes equals its unsharded index.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SweepIndex {
     /// The base scenario's name.
     pub scenario: String,
     /// The scenario file or embedded name.
     pub source: String,
+    /// SHA-256 (hex) of the plan: the base scenario's resolved JSON and the axes
+    /// ([`super::Plan::hash`]). Equal in every shard of one plan.
+    pub plan_hash: String,
+    /// The program that wrote the index.
+    pub provenance: Provenance,
     pub axes: Vec<Axis>,
     /// Variants in the whole sweep (all shards).
     pub variants_total: usize,
@@ -84,6 +155,14 @@ pub struct SweepIndex {
 }
 
 impl SweepIndex {
+    /// Write the index to `path` as pretty JSON with a final line break, atomically
+    /// (`path.partial`, then renamed): the one serialization of every index, so an index
+    /// read back and written again is the same bytes.
+    pub fn write(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        arns_io::atomic::write(path, (text + "\n").as_bytes())
+    }
+
     /// Interrupted (a signal), invalid (bad input), failed (runtime) and I/O-error counts.
     pub fn first_signal(&self) -> Option<i32> {
         self.variants.iter().find_map(|v| match v.status {

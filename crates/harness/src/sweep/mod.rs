@@ -13,6 +13,7 @@
 //! whatever the number of threads or shards. A variant that fails (diverges, MuJoCo error,
 //! model that does not fit) does not stop the others; its status is in the index.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -69,6 +70,9 @@ pub enum SweepError {
     /// A `--shard` argument that is not `K/N` with 0 ≤ K < N.
     #[error("--shard {spec}: {message}")]
     BadShard { spec: String, message: String },
+    /// `--shard auto` without usable job-array variables.
+    #[error("--shard auto: {message}")]
+    AutoShard { message: String },
     /// The thread pool could not be built.
     #[error("cannot start {jobs} worker threads: {message}")]
     Threads { jobs: usize, message: String },
@@ -82,10 +86,14 @@ pub enum SweepError {
 }
 
 mod index;
+pub mod merge;
 mod path;
+pub mod scheduler;
+mod table;
 
-pub use index::{SweepIndex, VariantEntry, VariantStatus};
+pub use index::{Provenance, SweepIndex, VariantEntry, VariantStatus};
 pub use path::{JsonPath, Segment};
+pub use table::{write_table, TABLE_FILE};
 
 /// Split `v1,v2,...` at the commas that are outside brackets, braces and JSON strings.
 fn split_values(list: &str) -> Result<Vec<&str>, String> {
@@ -150,7 +158,8 @@ fn parse_value(token: &str) -> Result<Value, String> {
 }
 
 /// One swept parameter: a JSON path and its values, in the order given.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Axis {
     pub path: JsonPath,
     pub values: Vec<Value>,
@@ -178,7 +187,8 @@ impl Axis {
 }
 
 /// One value set in one variant.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Assignment {
     pub path: String,
     pub value: Value,
@@ -217,6 +227,19 @@ pub struct Plan {
     pub source: String,
     pub axes: Vec<Axis>,
     pub variants: Vec<Variant>,
+    /// SHA-256 (hex) of the base scenario's resolved JSON and the axes: equal for every
+    /// process that builds this plan, different for any other plan.
+    pub hash: String,
+}
+
+/// SHA-256 (hex) of `{"axes": …, "scenario": …}` as compact JSON (object keys sorted).
+fn plan_hash(root: &Value, axes: &[Axis]) -> String {
+    use sha2::{Digest, Sha256};
+    let text = serde_json::json!({"scenario": root, "axes": axes}).to_string();
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 impl Plan {
@@ -313,6 +336,7 @@ impl Plan {
         Ok(Self {
             scenario: base.scenario.name.clone(),
             source: file,
+            hash: plan_hash(&root, &axes),
             axes,
             variants,
         })
@@ -320,7 +344,8 @@ impl Plan {
 }
 
 /// One shard of a sweep: the variants with `index % count == index_of_shard`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Shard {
     /// K, 0 ≤ K < N.
     pub index: usize,
@@ -364,6 +389,21 @@ impl Shard {
     pub fn index_file(&self) -> String {
         format!("sweep.shard-{}-of-{}.json", self.index, self.count)
     }
+
+    /// `sweep.shard-K-of-N.csv`.
+    pub fn table_file(&self) -> String {
+        format!("sweep.shard-{}-of-{}.csv", self.index, self.count)
+    }
+}
+
+/// The index file of `shard` (or of the whole sweep).
+pub fn index_file(shard: Option<Shard>) -> String {
+    shard.map_or_else(|| INDEX_FILE.to_owned(), |s| s.index_file())
+}
+
+/// The table file of `shard` (or of the whole sweep).
+pub fn table_file(shard: Option<Shard>) -> String {
+    shard.map_or_else(|| TABLE_FILE.to_owned(), |s| s.table_file())
 }
 
 /// Options of [`run()`].
@@ -377,8 +417,23 @@ pub struct SweepOptions<'a> {
     /// Set to a signal number to stop: running variants stop at their next step, the
     /// others are not started.
     pub interrupt: Option<&'a AtomicUsize>,
-    /// Called (from a worker thread) as each variant finishes.
+    /// Called (from a worker thread) as each variant finishes, and for each variant reused.
     pub on_done: Option<&'a (dyn Fn(&VariantEntry) + Sync)>,
+    /// The program running the sweep, recorded in the index.
+    pub provenance: Provenance,
+    /// Reuse the variants that an index already in `out_dir` (of this plan, shard and
+    /// program) records as completed, when their files are there, instead of running them.
+    pub resume: bool,
+}
+
+/// What [`run()`] did.
+#[derive(Debug, Clone)]
+pub struct SweepRun {
+    /// The index written.
+    pub index: SweepIndex,
+    /// Variants taken from the earlier index instead of being run (see
+    /// [`SweepOptions::resume`]).
+    pub reused: usize,
 }
 
 impl std::fmt::Debug for SweepOptions<'_> {
@@ -387,6 +442,8 @@ impl std::fmt::Debug for SweepOptions<'_> {
             .field("jobs", &self.jobs)
             .field("out_dir", &self.out_dir)
             .field("shard", &self.shard)
+            .field("provenance", &self.provenance)
+            .field("resume", &self.resume)
             .finish_non_exhaustive()
     }
 }
@@ -491,14 +548,51 @@ fn run_variant(
     entry
 }
 
-/// Run the plan's variants (or one shard) on `opts.jobs` threads, write their files and the
-/// index into `opts.out_dir`, and return the index. Variant failures are in the index;
-/// `Err` only when the pool cannot start or the index cannot be written.
+/// The completed variants of an earlier run of the same plan, shard and program into
+/// `out_dir` (its index file), whose trace and summary are still there, by index. Anything
+/// else (no index, another plan or program, an index that does not parse) reuses nothing:
+/// those variants are run again and their leftovers replaced.
+fn reusable(plan: &Plan, opts: &SweepOptions<'_>) -> BTreeMap<usize, VariantEntry> {
+    let path = opts.out_dir.join(index_file(opts.shard));
+    let Some(old) = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<SweepIndex>(&t).ok())
+    else {
+        return BTreeMap::new();
+    };
+    let same = old.plan_hash == plan.hash
+        && old.provenance == opts.provenance
+        && old.shard == opts.shard
+        && old.variants_total == plan.variants.len()
+        && old.axes == plan.axes;
+    if !same {
+        return BTreeMap::new();
+    }
+    old.variants
+        .into_iter()
+        .filter(|e| {
+            let v = plan.variants.get(e.index);
+            let files = [&e.csv, &e.summary]
+                .iter()
+                .all(|f| f.as_ref().is_some_and(|f| opts.out_dir.join(f).is_file()));
+            v.is_some_and(|v| v.name == e.name && v.set == e.set)
+                && e.status == VariantStatus::COMPLETED
+                && e.complete
+                && e.csv.as_deref() == Some(format!("{}.csv", e.name).as_str())
+                && files
+        })
+        .map(|e| (e.index, e))
+        .collect()
+}
+
+/// Run the plan's variants (or one shard) on `opts.jobs` threads, write their files, the
+/// index and the table into `opts.out_dir`, and return the index. Variant failures are in
+/// the index; `Err` only when the pool cannot start or the index cannot be written.
 pub fn run(
     catalog: &Catalog,
     plan: &Plan,
     opts: &SweepOptions<'_>,
-) -> Result<SweepIndex, SweepError> {
+) -> Result<SweepRun, SweepError> {
     let jobs = opts.jobs.max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
@@ -512,6 +606,11 @@ pub fn run(
     // threads of one process would share one staging directory. A failure here shows up
     // again, per variant, in `Prepared::new`.
     let _ = catalog.materialize_models();
+    let reused = if opts.resume {
+        reusable(plan, opts)
+    } else {
+        BTreeMap::new()
+    };
     let selected: Vec<&Variant> = plan
         .variants
         .iter()
@@ -523,7 +622,10 @@ pub fn run(
             .par_iter()
             .with_max_len(1)
             .map(|v| {
-                let e = run_variant(catalog, v, out_dir, opts.interrupt);
+                let e = match reused.get(&v.index) {
+                    Some(e) => e.clone(),
+                    None => run_variant(catalog, v, out_dir, opts.interrupt),
+                };
                 if let Some(cb) = opts.on_done {
                     cb(&e);
                 }
@@ -534,22 +636,27 @@ pub fn run(
     let index = SweepIndex {
         scenario: plan.scenario.clone(),
         source: plan.source.clone(),
+        plan_hash: plan.hash.clone(),
+        provenance: opts.provenance.clone(),
         axes: plan.axes.clone(),
         variants_total: plan.variants.len(),
         shard: opts.shard,
         variants: entries,
     };
-    let name = opts
-        .shard
-        .map_or_else(|| INDEX_FILE.to_owned(), |s| s.index_file());
-    let path = out_dir.join(name);
-    let io = |source| SweepError::Io {
-        path: path.clone(),
+    // The table first, the index last: an index in the directory means the sweep is written.
+    let table = out_dir.join(table_file(opts.shard));
+    write_table(&index, &table).map_err(|source| SweepError::Io {
+        path: table,
         source,
-    };
-    let text = serde_json::to_string_pretty(&index).map_err(|e| io(std::io::Error::other(e)))?;
-    arns_io::atomic::write(&path, (text + "\n").as_bytes()).map_err(io)?;
-    Ok(index)
+    })?;
+    let path = out_dir.join(index_file(opts.shard));
+    index
+        .write(&path)
+        .map_err(|source| SweepError::Io { path, source })?;
+    Ok(SweepRun {
+        reused: reused.len(),
+        index,
+    })
 }
 
 #[cfg(test)]
