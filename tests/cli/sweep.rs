@@ -345,3 +345,281 @@ fn bad_set_and_shard_exit_2_naming_the_problem() {
         );
     }
 }
+
+/// The variables `--shard auto` reads (and the Slurm ones it does not read but a real array
+/// sets), removed from every emulated scheduler run so the test's own environment (CI inside
+/// a Slurm job, say) cannot leak in.
+const SCHEDULER_VARS: [&str; 8] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_STEP",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_JOB_ID",
+    "JOB_COMPLETION_INDEX",
+    "ARNS_SHARD_COUNT",
+];
+
+/// `arns ARGS` in `dir` with exactly the scheduler variables `vars`.
+fn arns_env(args: &[&str], dir: &Path, vars: &[(&str, String)]) -> std::process::Output {
+    let mut c = common::arns();
+    c.args(args).current_dir(dir);
+    for v in SCHEDULER_VARS {
+        c.env_remove(v);
+    }
+    for (k, v) in vars {
+        c.env(k, v);
+    }
+    c.output().expect("spawn arns")
+}
+
+/// The variables sbatch sets for task `id` of `--array=MIN-MAX:STEP` (COUNT tasks).
+fn slurm_task(id: usize, min: usize, max: usize, step: usize) -> Vec<(&'static str, String)> {
+    vec![
+        ("SLURM_ARRAY_JOB_ID", "42".to_owned()),
+        ("SLURM_ARRAY_TASK_ID", id.to_string()),
+        ("SLURM_ARRAY_TASK_MIN", min.to_string()),
+        ("SLURM_ARRAY_TASK_MAX", max.to_string()),
+        ("SLURM_ARRAY_TASK_STEP", step.to_string()),
+        ("SLURM_ARRAY_TASK_COUNT", ((max - min) / step + 1).to_string()),
+    ]
+}
+
+/// 2 × 3 variants of Fig. 7's family, short enough for a test.
+const CLUSTER_SETS: [&str; 6] = [
+    "--set",
+    "arns.control.classes[2].k_q.p=0.01,0.04",
+    "--set",
+    "arns.control.classes[2].q_recovery_accel_rad_per_s2=0.05,0.1,0.2",
+    "--set",
+    "duration_s=0.4",
+];
+
+/// `arns sweep paper-fig7 CLUSTER_SETS --jobs 1 --out OUT EXTRA…` under `vars`.
+fn cluster_sweep(
+    dir: &Path,
+    out: &str,
+    extra: &[&str],
+    vars: &[(&str, String)],
+) -> std::process::Output {
+    let mut a = vec!["sweep", "paper-fig7", "--jobs", "1", "--out", out];
+    a.extend(CLUSTER_SETS);
+    a.extend(extra);
+    arns_env(&a, dir, vars)
+}
+
+/// Every file of a directory, by name.
+fn all_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            let bytes = std::fs::read(&p).unwrap();
+            (p.file_name().unwrap().to_string_lossy().into_owned(), bytes)
+        })
+        .collect()
+}
+
+fn assert_same_files(whole: &Path, merged: &Path) {
+    let (w, m) = (all_files(whole), all_files(merged));
+    assert_eq!(
+        w.keys().collect::<Vec<_>>(),
+        m.keys().collect::<Vec<_>>(),
+        "{} vs {}",
+        whole.display(),
+        merged.display()
+    );
+    for (name, bytes) in &w {
+        assert!(
+            m[name] == *bytes,
+            "{name} differs: {}",
+            common::first_difference(
+                &String::from_utf8_lossy(bytes),
+                &String::from_utf8_lossy(&m[name])
+            )
+        );
+    }
+}
+
+/// The unsharded sweep's index: provenance, plan hash, and a table whose rows are its
+/// variants.
+fn check_index_and_table(whole: &Path) {
+    let index = read_json(&whole.join("sweep.json"));
+    let hash = index["plan_hash"].as_str().expect("plan_hash");
+    assert_eq!(hash.len(), 64, "{hash}");
+    assert!(hash.bytes().all(|b| b.is_ascii_hexdigit()), "{hash}");
+    let p = &index["provenance"];
+    assert_eq!(p["program"], "arns");
+    assert_eq!(p["program_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(p["mujoco_version"], "2.2.2");
+    if let Some(rev) = p["git_revision"].as_str() {
+        assert!(rev.len() >= 40 && rev.bytes().all(|b| b.is_ascii_hexdigit()), "{rev}");
+    }
+    let (header, rows) = common::read_csv(&whole.join("sweep.csv"));
+    assert_eq!(header[2], "set:arns.control.classes[2].k_q.p");
+    assert_eq!(header[4], "set:duration_s");
+    assert_eq!(rows.len(), 6);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for (row, v) in rows.iter().zip(index["variants"].as_array().unwrap()) {
+        assert_eq!(row[1], v["name"].as_str().unwrap());
+        assert_eq!(row[2].parse::<f64>().ok(), v["set"][0]["value"].as_f64());
+        assert_eq!(row[col("status")], "completed");
+        let peak: f64 = row[col("peak_force_n")].parse().unwrap();
+        assert_eq!(Some(peak), v["peak"]["force_n"].as_f64());
+        let first_iii = v["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["channel"] == "mechanical" && t["to"] == 3)
+            .and_then(|t| t["t"].as_f64());
+        assert_eq!(row[col("first_III_s")].parse::<f64>().ok(), first_iii, "{row:?}");
+    }
+}
+
+/// Shards run under emulated Slurm (`--array=2-8:3`, a shared --out) and Kubernetes (two
+/// pods, separate dirs) variables, merged, equal the unsharded sweep byte for byte: every
+/// CSV, summary, the index and the table. Re-running a complete shard runs nothing.
+#[test]
+fn auto_shards_merged_equal_the_unsharded_sweep() {
+    let dir_guard = common::scratch("sweep-cluster");
+    let dir = dir_guard.path().to_path_buf();
+    let o = cluster_sweep(&dir, "whole", &[], &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    check_index_and_table(&dir.join("whole"));
+    for id in [2, 5, 8] {
+        let o = cluster_sweep(&dir, "slurm", &["--shard", "auto"], &slurm_task(id, 2, 8, 3));
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let k = (id - 2) / 3;
+        assert!(dir.join(format!("slurm/sweep.shard-{k}-of-3.json")).is_file());
+        assert!(dir.join(format!("slurm/sweep.shard-{k}-of-3.csv")).is_file());
+    }
+    let k8s = |k: usize| vec![("JOB_COMPLETION_INDEX", k.to_string())];
+    let o = cluster_sweep(&dir, "k8s-0", &["--shard", "auto", "--shard-count", "2"], &k8s(0));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut vars = k8s(1);
+    vars.push(("ARNS_SHARD_COUNT", "2".to_owned()));
+    let o = cluster_sweep(&dir, "k8s-1", &["--shard", "auto"], &vars);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+
+    let o = arns(&["sweep-merge", "merged-slurm", "slurm"], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(common::stdout(&o).contains("3 shards, 6 variants (6 completed), 12 files copied"));
+    assert_same_files(&dir.join("whole"), &dir.join("merged-slurm"));
+    let o = arns(&["sweep-merge", "merged-k8s", "k8s-0", "k8s-1"], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_files(&dir.join("whole"), &dir.join("merged-k8s"));
+    // Merging into a shard directory itself copies nothing and writes the same index.
+    let o = arns(&["sweep-merge", "slurm", "slurm"], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(common::stdout(&o).contains("0 files copied"), "{}", common::stdout(&o));
+    assert_eq!(
+        std::fs::read(dir.join("slurm/sweep.json")).unwrap(),
+        std::fs::read(dir.join("whole/sweep.json")).unwrap()
+    );
+
+    resume_skips_complete_variants(&dir);
+    merge_refusals(&dir);
+}
+
+fn mtime(p: &Path) -> std::time::SystemTime {
+    std::fs::metadata(p).unwrap().modified().unwrap()
+}
+
+/// Shard 1/3 of the Slurm run again: complete, so nothing runs and nothing changes; with
+/// one trace removed, only that variant runs; --rerun runs both.
+fn resume_skips_complete_variants(dir: &Path) {
+    let task = slurm_task(5, 2, 8, 3);
+    let shard = dir.join("slurm/sweep.shard-1-of-3.json");
+    let before = (std::fs::read(&shard).unwrap(), mtime(&dir.join("slurm/v001.csv")));
+    let o = cluster_sweep(dir, "slurm", &["--shard", "auto"], &task);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = common::stdout(&o);
+    assert!(out.contains("2 of 2 variants were already complete"), "{out}");
+    assert!(out.contains("nothing to do"), "{out}");
+    assert_eq!(std::fs::read(&shard).unwrap(), before.0);
+    assert_eq!(mtime(&dir.join("slurm/v001.csv")), before.1);
+
+    std::fs::remove_file(dir.join("slurm/v004.csv")).unwrap();
+    let o = cluster_sweep(dir, "slurm", &["--shard", "auto"], &task);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = common::stdout(&o);
+    assert!(out.contains("1 of 2 variants were already complete"), "{out}");
+    assert_eq!(std::fs::read(&shard).unwrap(), before.0);
+    assert_eq!(
+        std::fs::read(dir.join("slurm/v004.csv")).unwrap(),
+        std::fs::read(dir.join("whole/v004.csv")).unwrap()
+    );
+    assert_eq!(mtime(&dir.join("slurm/v001.csv")), before.1);
+
+    let o = cluster_sweep(dir, "slurm", &["--shard", "auto", "--rerun"], &task);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!common::stdout(&o).contains("already complete"));
+    assert_eq!(std::fs::read(&shard).unwrap(), before.0);
+}
+
+/// Missing, duplicate and foreign shards: exit 2, the files named, nothing written.
+fn merge_refusals(dir: &Path) {
+    let o = cluster_sweep(dir, "other", &["--shard", "0/2", "--set", "model=one_dof.xml"], &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["k8s-0"], &["missing", "sweep.shard-1-of-2.json", "k8s-0"]),
+        (&["k8s-0", "k8s-1", "k8s-1"], &["shard 1/2 twice", "k8s-1/sweep.shard-1-of-2.json"]),
+        (&["k8s-1", "other"], &["other/sweep.shard-0-of-2.json", "plan_hash", "another sweep"]),
+        (&["k8s-0", "slurm"], &["slurm/sweep.shard-0-of-3.json", "shard.count"]),
+        (&["whole"], &["no shard index", "whole"]),
+        (&["nosuchdir"], &["nosuchdir", "cannot read"]),
+    ];
+    for (dirs, needles) in cases {
+        let mut a = vec!["sweep-merge", "refused"];
+        a.extend_from_slice(dirs);
+        let o = arns(&a, dir);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{a:?}: `{n}` not in: {err}");
+        }
+        assert!(!dir.join("refused").exists(), "{a:?} wrote its output");
+    }
+    // A shard whose trace is gone.
+    std::fs::remove_file(dir.join("k8s-1/v003.csv")).unwrap();
+    let o = arns(&["sweep-merge", "refused", "k8s-0", "k8s-1"], dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("v003.csv is missing"), "{}", stderr(&o));
+    assert!(!dir.join("refused").exists());
+}
+
+/// `--shard auto` without usable variables: exit 2 naming them, nothing written.
+#[test]
+fn auto_shard_without_usable_variables_exits_2_naming_them() {
+    let dir_guard = common::scratch("sweep-auto-bad");
+    let dir = dir_guard.path().to_path_buf();
+    let k8s = |k: &str| vec![("JOB_COMPLETION_INDEX", k.to_owned())];
+    let cases: Vec<(Vec<(&str, String)>, Vec<&str>, Vec<&str>)> = vec![
+        (vec![], vec![], vec!["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX", "ARNS_SHARD_COUNT"]),
+        // sbatch --array=1,3,7, task 3.
+        (
+            slurm_task(3, 1, 7, 1).into_iter().map(|(k, v)| {
+                (k, if k == "SLURM_ARRAY_TASK_COUNT" { "3".to_owned() } else { v })
+            }).collect(),
+            vec![],
+            vec!["list-style", "SLURM_ARRAY_TASK_MAX=7", "SLURM_ARRAY_TASK_COUNT=3"],
+        ),
+        // 8 tasks for 6 variants.
+        (slurm_task(0, 0, 7, 1), vec![], vec!["8 shards", "SLURM_ARRAY_TASK_COUNT", "6 variant"]),
+        (k8s("0"), vec![], vec!["JOB_COMPLETION_INDEX=0", "--shard-count", "ARNS_SHARD_COUNT"]),
+        (k8s("2"), vec!["--shard-count", "2"], vec!["JOB_COMPLETION_INDEX=2"]),
+        (k8s("0"), vec!["--shard-count", "7"], vec!["7 shards", "JOB_COMPLETION_INDEX"]),
+    ];
+    for (vars, extra, needles) in cases {
+        let mut a = vec!["--shard", "auto"];
+        a.extend(extra);
+        let o = cluster_sweep(&dir, "out", &a, &vars);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{vars:?}: {err}");
+        assert!(err.contains("--shard auto"), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "{vars:?}: `{n}` not in: {err}");
+        }
+        assert!(!dir.join("out").exists(), "{vars:?} created the output directory");
+    }
+}
