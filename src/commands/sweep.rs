@@ -130,6 +130,44 @@ fn line(e: &VariantEntry) -> String {
     s
 }
 
+/// The terminal report: a line per variant, what was reused, the totals.
+fn report(index: &sweep::SweepIndex, reused: usize, out_dir: &std::path::Path, jobs: usize) {
+    for e in &index.variants {
+        println!("{}", line(e));
+    }
+    let done = index
+        .variants
+        .iter()
+        .filter(|v| v.status == VariantStatus::COMPLETED)
+        .count();
+    let shard = index.shard;
+    let index_file = sweep::index_file(shard);
+    if reused > 0 {
+        println!(
+            "{reused} of {} variants were already complete in {} (an earlier run of this plan \
+             by this program) and were not run again{}",
+            index.variants.len(),
+            out_dir.display(),
+            if reused == index.variants.len() {
+                "; nothing to do (--rerun runs them anyway)"
+            } else {
+                ""
+            }
+        );
+    }
+    println!(
+        "sweep {}: {} of {} variants{} completed on {jobs} thread(s); index {}",
+        index.scenario,
+        done,
+        index.variants.len(),
+        shard.map_or(String::new(), |s| format!(
+            " (shard {}/{} of {})",
+            s.index, s.count, index.variants_total
+        )),
+        out_dir.join(index_file).display()
+    );
+}
+
 /// Entry point.
 pub fn main(args: Args) -> Result<u8, Failure> {
     if let Some(spec) = args.shard.as_deref().filter(|s| s.trim() != "auto") {
@@ -203,39 +241,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         sweep::run(&CATALOG, &plan, &opts).map_err(runtime)?;
     bar.finish_and_clear();
 
-    for e in &index.variants {
-        println!("{}", line(e));
-    }
-    let done = index
-        .variants
-        .iter()
-        .filter(|v| v.status == VariantStatus::COMPLETED)
-        .count();
-    let index_file = sweep::index_file(shard);
-    if reused > 0 {
-        println!(
-            "{reused} of {} variants were already complete in {} (an earlier run of this plan \
-             by this program) and were not run again{}",
-            index.variants.len(),
-            out_dir.display(),
-            if reused == index.variants.len() {
-                "; nothing to do (--rerun runs them anyway)"
-            } else {
-                ""
-            }
-        );
-    }
-    println!(
-        "sweep {}: {} of {} variants{} completed on {jobs} thread(s); index {}",
-        index.scenario,
-        done,
-        index.variants.len(),
-        shard.map_or(String::new(), |s| format!(
-            " (shard {}/{} of {})",
-            s.index, s.count, index.variants_total
-        )),
-        out_dir.join(index_file).display()
-    );
+    report(&index, reused, &out_dir, jobs);
     Ok(if let Some(sig) = index.first_signal() {
         128 + sig as u8
     } else if index.any_invalid() {

@@ -169,7 +169,9 @@ fn shards_together_equal_the_whole_sweep() {
         std::fs::read_dir(dir.join(sub))
             .unwrap()
             .map(|e| e.unwrap().path())
+            // The variants' traces (vNNN.csv), not the tables (sweep*.csv).
             .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+            .filter(|p| p.file_name().is_some_and(|n| n.as_encoded_bytes()[0] == b'v'))
             .map(|p| {
                 let bytes = std::fs::read(&p).unwrap();
                 (p.file_name().unwrap().to_string_lossy().into_owned(), bytes)
