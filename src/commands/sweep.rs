@@ -237,8 +237,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         provenance: provenance(),
         resume: !args.rerun,
     };
-    let sweep::SweepRun { index, reused } =
-        sweep::run(&CATALOG, &plan, &opts).map_err(runtime)?;
+    let sweep::SweepRun { index, reused } = sweep::run(&CATALOG, &plan, &opts).map_err(runtime)?;
     bar.finish_and_clear();
 
     report(&index, reused, &out_dir, jobs);

@@ -171,7 +171,10 @@ fn shards_together_equal_the_whole_sweep() {
             .map(|e| e.unwrap().path())
             // The variants' traces (vNNN.csv), not the tables (sweep*.csv).
             .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-            .filter(|p| p.file_name().is_some_and(|n| n.as_encoded_bytes()[0] == b'v'))
+            .filter(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.as_encoded_bytes()[0] == b'v')
+            })
             .map(|p| {
                 let bytes = std::fs::read(&p).unwrap();
                 (p.file_name().unwrap().to_string_lossy().into_owned(), bytes)
@@ -383,7 +386,10 @@ fn slurm_task(id: usize, min: usize, max: usize, step: usize) -> Vec<(&'static s
         ("SLURM_ARRAY_TASK_MIN", min.to_string()),
         ("SLURM_ARRAY_TASK_MAX", max.to_string()),
         ("SLURM_ARRAY_TASK_STEP", step.to_string()),
-        ("SLURM_ARRAY_TASK_COUNT", ((max - min) / step + 1).to_string()),
+        (
+            "SLURM_ARRAY_TASK_COUNT",
+            ((max - min) / step + 1).to_string(),
+        ),
     ]
 }
 
@@ -455,7 +461,10 @@ fn check_index_and_table(whole: &Path) {
     assert_eq!(p["program_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(p["mujoco_version"], "2.2.2");
     if let Some(rev) = p["git_revision"].as_str() {
-        assert!(rev.len() >= 40 && rev.bytes().all(|b| b.is_ascii_hexdigit()), "{rev}");
+        assert!(
+            rev.len() >= 40 && rev.bytes().all(|b| b.is_ascii_hexdigit()),
+            "{rev}"
+        );
     }
     let (header, rows) = common::read_csv(&whole.join("sweep.csv"));
     assert_eq!(header[2], "set:arns.control.classes[2].k_q.p");
@@ -474,7 +483,11 @@ fn check_index_and_table(whole: &Path) {
             .iter()
             .find(|t| t["channel"] == "mechanical" && t["to"] == 3)
             .and_then(|t| t["t"].as_f64());
-        assert_eq!(row[col("first_III_s")].parse::<f64>().ok(), first_iii, "{row:?}");
+        assert_eq!(
+            row[col("first_III_s")].parse::<f64>().ok(),
+            first_iii,
+            "{row:?}"
+        );
     }
 }
 
@@ -489,14 +502,28 @@ fn auto_shards_merged_equal_the_unsharded_sweep() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     check_index_and_table(&dir.join("whole"));
     for id in [2, 5, 8] {
-        let o = cluster_sweep(&dir, "slurm", &["--shard", "auto"], &slurm_task(id, 2, 8, 3));
+        let o = cluster_sweep(
+            &dir,
+            "slurm",
+            &["--shard", "auto"],
+            &slurm_task(id, 2, 8, 3),
+        );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let k = (id - 2) / 3;
-        assert!(dir.join(format!("slurm/sweep.shard-{k}-of-3.json")).is_file());
-        assert!(dir.join(format!("slurm/sweep.shard-{k}-of-3.csv")).is_file());
+        assert!(dir
+            .join(format!("slurm/sweep.shard-{k}-of-3.json"))
+            .is_file());
+        assert!(dir
+            .join(format!("slurm/sweep.shard-{k}-of-3.csv"))
+            .is_file());
     }
     let k8s = |k: usize| vec![("JOB_COMPLETION_INDEX", k.to_string())];
-    let o = cluster_sweep(&dir, "k8s-0", &["--shard", "auto", "--shard-count", "2"], &k8s(0));
+    let o = cluster_sweep(
+        &dir,
+        "k8s-0",
+        &["--shard", "auto", "--shard-count", "2"],
+        &k8s(0),
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let mut vars = k8s(1);
     vars.push(("ARNS_SHARD_COUNT", "2".to_owned()));
@@ -513,7 +540,11 @@ fn auto_shards_merged_equal_the_unsharded_sweep() {
     // Merging into a shard directory itself copies nothing and writes the same index.
     let o = arns(&["sweep-merge", "slurm", "slurm"], &dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(common::stdout(&o).contains("0 files copied"), "{}", common::stdout(&o));
+    assert!(
+        common::stdout(&o).contains("0 files copied"),
+        "{}",
+        common::stdout(&o)
+    );
     assert_eq!(
         std::fs::read(dir.join("slurm/sweep.json")).unwrap(),
         std::fs::read(dir.join("whole/sweep.json")).unwrap()
@@ -532,11 +563,17 @@ fn mtime(p: &Path) -> std::time::SystemTime {
 fn resume_skips_complete_variants(dir: &Path) {
     let task = slurm_task(5, 2, 8, 3);
     let shard = dir.join("slurm/sweep.shard-1-of-3.json");
-    let before = (std::fs::read(&shard).unwrap(), mtime(&dir.join("slurm/v001.csv")));
+    let before = (
+        std::fs::read(&shard).unwrap(),
+        mtime(&dir.join("slurm/v001.csv")),
+    );
     let o = cluster_sweep(dir, "slurm", &["--shard", "auto"], &task);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = common::stdout(&o);
-    assert!(out.contains("2 of 2 variants were already complete"), "{out}");
+    assert!(
+        out.contains("2 of 2 variants were already complete"),
+        "{out}"
+    );
     assert!(out.contains("nothing to do"), "{out}");
     assert_eq!(std::fs::read(&shard).unwrap(), before.0);
     assert_eq!(mtime(&dir.join("slurm/v001.csv")), before.1);
@@ -545,7 +582,10 @@ fn resume_skips_complete_variants(dir: &Path) {
     let o = cluster_sweep(dir, "slurm", &["--shard", "auto"], &task);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = common::stdout(&o);
-    assert!(out.contains("1 of 2 variants were already complete"), "{out}");
+    assert!(
+        out.contains("1 of 2 variants were already complete"),
+        "{out}"
+    );
     assert_eq!(std::fs::read(&shard).unwrap(), before.0);
     assert_eq!(
         std::fs::read(dir.join("slurm/v004.csv")).unwrap(),
@@ -561,13 +601,31 @@ fn resume_skips_complete_variants(dir: &Path) {
 
 /// Missing, duplicate and foreign shards: exit 2, the files named, nothing written.
 fn merge_refusals(dir: &Path) {
-    let o = cluster_sweep(dir, "other", &["--shard", "0/2", "--set", "model=one_dof.xml"], &[]);
+    let o = cluster_sweep(
+        dir,
+        "other",
+        &["--shard", "0/2", "--set", "model=one_dof.xml"],
+        &[],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let cases: &[(&[&str], &[&str])] = &[
         (&["k8s-0"], &["missing", "sweep.shard-1-of-2.json", "k8s-0"]),
-        (&["k8s-0", "k8s-1", "k8s-1"], &["shard 1/2 twice", "k8s-1/sweep.shard-1-of-2.json"]),
-        (&["k8s-1", "other"], &["other/sweep.shard-0-of-2.json", "plan_hash", "another sweep"]),
-        (&["k8s-0", "slurm"], &["slurm/sweep.shard-0-of-3.json", "shard.count"]),
+        (
+            &["k8s-0", "k8s-1", "k8s-1"],
+            &["shard 1/2 twice", "k8s-1/sweep.shard-1-of-2.json"],
+        ),
+        (
+            &["k8s-1", "other"],
+            &[
+                "other/sweep.shard-0-of-2.json",
+                "plan_hash",
+                "another sweep",
+            ],
+        ),
+        (
+            &["k8s-0", "slurm"],
+            &["slurm/sweep.shard-0-of-3.json", "shard.count"],
+        ),
         (&["whole"], &["no shard index", "whole"]),
         (&["nosuchdir"], &["nosuchdir", "cannot read"]),
     ];
@@ -597,20 +655,62 @@ fn auto_shard_without_usable_variables_exits_2_naming_them() {
     let dir = dir_guard.path().to_path_buf();
     let k8s = |k: &str| vec![("JOB_COMPLETION_INDEX", k.to_owned())];
     let cases: Vec<(Vec<(&str, String)>, Vec<&str>, Vec<&str>)> = vec![
-        (vec![], vec![], vec!["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX", "ARNS_SHARD_COUNT"]),
+        (
+            vec![],
+            vec![],
+            vec![
+                "SLURM_ARRAY_TASK_ID",
+                "JOB_COMPLETION_INDEX",
+                "ARNS_SHARD_COUNT",
+            ],
+        ),
         // sbatch --array=1,3,7, task 3.
         (
-            slurm_task(3, 1, 7, 1).into_iter().map(|(k, v)| {
-                (k, if k == "SLURM_ARRAY_TASK_COUNT" { "3".to_owned() } else { v })
-            }).collect(),
+            slurm_task(3, 1, 7, 1)
+                .into_iter()
+                .map(|(k, v)| {
+                    (
+                        k,
+                        if k == "SLURM_ARRAY_TASK_COUNT" {
+                            "3".to_owned()
+                        } else {
+                            v
+                        },
+                    )
+                })
+                .collect(),
             vec![],
-            vec!["list-style", "SLURM_ARRAY_TASK_MAX=7", "SLURM_ARRAY_TASK_COUNT=3"],
+            vec![
+                "list-style",
+                "SLURM_ARRAY_TASK_MAX=7",
+                "SLURM_ARRAY_TASK_COUNT=3",
+            ],
         ),
         // 8 tasks for 6 variants.
-        (slurm_task(0, 0, 7, 1), vec![], vec!["8 shards", "SLURM_ARRAY_TASK_COUNT", "6 variant"]),
-        (k8s("0"), vec![], vec!["JOB_COMPLETION_INDEX=0", "--shard-count", "ARNS_SHARD_COUNT"]),
-        (k8s("2"), vec!["--shard-count", "2"], vec!["JOB_COMPLETION_INDEX=2"]),
-        (k8s("0"), vec!["--shard-count", "7"], vec!["7 shards", "JOB_COMPLETION_INDEX"]),
+        (
+            slurm_task(0, 0, 7, 1),
+            vec![],
+            vec!["8 shards", "SLURM_ARRAY_TASK_COUNT", "6 variant"],
+        ),
+        (
+            k8s("0"),
+            vec![],
+            vec![
+                "JOB_COMPLETION_INDEX=0",
+                "--shard-count",
+                "ARNS_SHARD_COUNT",
+            ],
+        ),
+        (
+            k8s("2"),
+            vec!["--shard-count", "2"],
+            vec!["JOB_COMPLETION_INDEX=2"],
+        ),
+        (
+            k8s("0"),
+            vec!["--shard-count", "7"],
+            vec!["7 shards", "JOB_COMPLETION_INDEX"],
+        ),
     ];
     for (vars, extra, needles) in cases {
         let mut a = vec!["--shard", "auto"];
@@ -622,6 +722,9 @@ fn auto_shard_without_usable_variables_exits_2_naming_them() {
         for n in needles {
             assert!(err.contains(n), "{vars:?}: `{n}` not in: {err}");
         }
-        assert!(!dir.join("out").exists(), "{vars:?} created the output directory");
+        assert!(
+            !dir.join("out").exists(),
+            "{vars:?} created the output directory"
+        );
     }
 }

@@ -167,7 +167,11 @@ fn differs(a: &SweepIndex, b: &SweepIndex) -> Option<(&'static str, String, Stri
         ("scenario", json(&b.scenario), json(&a.scenario)),
         ("source", json(&b.source), json(&a.source)),
         ("axes", json(&b.axes), json(&a.axes)),
-        ("variants_total", json(&b.variants_total), json(&a.variants_total)),
+        (
+            "variants_total",
+            json(&b.variants_total),
+            json(&a.variants_total),
+        ),
         (
             "shard.count",
             json(&b.shard.map(|s| s.count)),
@@ -181,7 +185,9 @@ fn differs(a: &SweepIndex, b: &SweepIndex) -> Option<(&'static str, String, Stri
 /// Check that `shards` are the N shards of one plan, once each, each with its variants, and
 /// return the merged index (shard `null`, variants by index).
 pub fn merge_indexes(shards: &[ShardFile], dirs: &[PathBuf]) -> Result<SweepIndex, MergeError> {
-    let first = shards.first().ok_or_else(|| MergeError::NoShards { dirs: list(dirs) })?;
+    let first = shards
+        .first()
+        .ok_or_else(|| MergeError::NoShards { dirs: list(dirs) })?;
     let mut by_k: BTreeMap<usize, &ShardFile> = BTreeMap::new();
     for s in shards {
         if let Some((field, value, expected)) = differs(&first.index, &s.index) {

@@ -81,9 +81,13 @@ fn requested_count(
 ) -> Result<Option<usize>, SweepError> {
     let var = match lookup(COUNT_VARIABLE) {
         None => None,
-        Some(v) => Some(v.trim().parse::<usize>().ok().filter(|&n| n >= 1).ok_or_else(
-            || bad(format!("{COUNT_VARIABLE}={v:?} is not a whole number ≥ 1")),
-        )?),
+        Some(v) => Some(
+            v.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| bad(format!("{COUNT_VARIABLE}={v:?} is not a whole number ≥ 1")))?,
+        ),
     };
     match (option, var) {
         (Some(o), Some(v)) if o != v => Err(bad(format!(
@@ -162,9 +166,10 @@ pub fn auto_shard(
         }
         (false, true) => {
             let raw = lookup(K8S_INDEX).unwrap_or_default();
-            let index: usize = raw.trim().parse().map_err(|_| {
-                bad(format!("{K8S_INDEX}={raw:?} is not a whole number ≥ 0"))
-            })?;
+            let index: usize = raw
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("{K8S_INDEX}={raw:?} is not a whole number ≥ 0")))?;
             let count = requested.ok_or_else(|| {
                 bad(format!(
                     "{K8S_INDEX}={index} is set but not the number of shards: pass --shard-count \
@@ -215,7 +220,13 @@ mod tests {
         move |k| m.get(k).cloned()
     }
 
-    fn slurm_env(id: &str, min: &str, max: &str, step: &str, count: &str) -> Vec<(&'static str, String)> {
+    fn slurm_env(
+        id: &str,
+        min: &str,
+        max: &str,
+        step: &str,
+        count: &str,
+    ) -> Vec<(&'static str, String)> {
         vec![
             ("SLURM_ARRAY_TASK_ID", id.to_owned()),
             ("SLURM_ARRAY_TASK_MIN", min.to_owned()),
@@ -259,14 +270,21 @@ mod tests {
     #[test]
     fn missing_or_conflicting_variables_are_named() {
         let msg = auto(&[], None).unwrap_err().to_string();
-        for v in ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", K8S_INDEX, COUNT_VARIABLE] {
+        for v in [
+            "SLURM_ARRAY_TASK_ID",
+            "SLURM_ARRAY_TASK_COUNT",
+            K8S_INDEX,
+            COUNT_VARIABLE,
+        ] {
             assert!(msg.contains(v), "{msg}");
         }
         let mut partial = slurm_env("1", "0", "3", "1", "4");
         partial.retain(|(k, _)| *k != "SLURM_ARRAY_TASK_STEP");
         let msg = auto(&partial, None).unwrap_err().to_string();
         assert!(msg.contains("SLURM_ARRAY_TASK_STEP is not set"), "{msg}");
-        let msg = auto(&slurm_env("1", "0", "3", "1", "4"), Some(3)).unwrap_err().to_string();
+        let msg = auto(&slurm_env("1", "0", "3", "1", "4"), Some(3))
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("SLURM_ARRAY_TASK_COUNT=4"), "{msg}");
         let mut both = slurm_env("1", "0", "3", "1", "4");
         both.push((K8S_INDEX, "1".to_owned()));
@@ -276,13 +294,25 @@ mod tests {
     #[test]
     fn kubernetes_takes_n_from_the_option_or_the_variable() {
         let k = |i: &str| vec![(K8S_INDEX, i.to_owned())];
-        assert_eq!(auto(&k("2"), Some(4)).unwrap().shard, Shard { index: 2, count: 4 });
+        assert_eq!(
+            auto(&k("2"), Some(4)).unwrap().shard,
+            Shard { index: 2, count: 4 }
+        );
         let mut with_var = k("0");
         with_var.push((COUNT_VARIABLE, "3".to_owned()));
-        assert_eq!(auto(&with_var, None).unwrap().shard, Shard { index: 0, count: 3 });
-        assert!(auto(&with_var, Some(5)).unwrap_err().to_string().contains("disagree"));
+        assert_eq!(
+            auto(&with_var, None).unwrap().shard,
+            Shard { index: 0, count: 3 }
+        );
+        assert!(auto(&with_var, Some(5))
+            .unwrap_err()
+            .to_string()
+            .contains("disagree"));
         let msg = auto(&k("1"), None).unwrap_err().to_string();
-        assert!(msg.contains("--shard-count") && msg.contains(COUNT_VARIABLE), "{msg}");
+        assert!(
+            msg.contains("--shard-count") && msg.contains(COUNT_VARIABLE),
+            "{msg}"
+        );
         let msg = auto(&k("4"), Some(4)).unwrap_err().to_string();
         assert!(msg.contains("JOB_COMPLETION_INDEX=4"), "{msg}");
         let msg = auto(&k("x"), Some(4)).unwrap_err().to_string();
@@ -294,7 +324,10 @@ mod tests {
         let a = auto(&slurm_env("0", "0", "7", "1", "8"), None).unwrap();
         assert!(a.check_fits(8).is_ok());
         let msg = a.check_fits(6).unwrap_err().to_string();
-        assert!(msg.contains("8 shards") && msg.contains("SLURM_ARRAY_TASK_COUNT"), "{msg}");
+        assert!(
+            msg.contains("8 shards") && msg.contains("SLURM_ARRAY_TASK_COUNT"),
+            "{msg}"
+        );
         assert!(msg.contains("only 6 variant"), "{msg}");
     }
 }

@@ -69,9 +69,7 @@ fn row(v: &VariantEntry) -> String {
         })
     };
     let thermal = |c: ThermalClass, first: bool| {
-        let hit = |t: &&crate::record::summary::Transition| {
-            matches!(t.change, ClassChange::Thermal { to, .. } if to == c)
-        };
+        let hit = |t: &&crate::record::summary::Transition| matches!(t.change, ClassChange::Thermal { to, .. } if to == c);
         let found = if first {
             v.transitions.iter().find(hit)
         } else {

@@ -207,7 +207,10 @@ fn merge_refuses_missing_duplicate_foreign_and_short_shards() {
     let mut s = shard_files(7, 3, "h");
     s.remove(1);
     let e = merge::merge_indexes(&s, &dirs).unwrap_err().to_string();
-    assert!(e.contains("sweep.shard-1-of-3.json") && e.contains("missing"), "{e}");
+    assert!(
+        e.contains("sweep.shard-1-of-3.json") && e.contains("missing"),
+        "{e}"
+    );
 
     let mut s = shard_files(7, 3, "h");
     s.push(s[2].clone());
