@@ -365,6 +365,9 @@ const SCHEDULER_VARS: [&str; 8] = [
     "ARNS_SHARD_COUNT",
 ];
 
+/// Scheduler variables of one emulated task.
+type Env = Vec<(&'static str, String)>;
+
 /// `arns ARGS` in `dir` with exactly the scheduler variables `vars`.
 fn arns_env(args: &[&str], dir: &Path, vars: &[(&str, String)]) -> std::process::Output {
     let mut c = common::arns();
@@ -654,7 +657,7 @@ fn auto_shard_without_usable_variables_exits_2_naming_them() {
     let dir_guard = common::scratch("sweep-auto-bad");
     let dir = dir_guard.path().to_path_buf();
     let k8s = |k: &str| vec![("JOB_COMPLETION_INDEX", k.to_owned())];
-    let cases: Vec<(Vec<(&str, String)>, Vec<&str>, Vec<&str>)> = vec![
+    let cases: Vec<(Env, Vec<&str>, Vec<&str>)> = vec![
         (
             vec![],
             vec![],
