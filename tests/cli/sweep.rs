@@ -258,6 +258,7 @@ fn failing_variants_are_marked_and_the_others_run() {
     assert!(dir.join("out/v001.csv.incomplete").is_file());
     assert!(!dir.join("out/v001.csv").exists());
     assert!(stderr(&o).contains("v001"), "{}", stderr(&o));
+    merged_failures_equal_the_unsharded_sweep(&dir, &models);
 
     let args = "sweep paper-fig7 --set robot.joints[0]=robot_slider,no_such_joint \
                 --set duration_s=0.05 --out out2";
@@ -271,6 +272,41 @@ fn failing_variants_are_marked_and_the_others_run() {
         msg.contains("robot.joints[0]") && msg.contains("no_such_joint"),
         "{msg}"
     );
+}
+
+/// The same sweep in two shards, merged: the diverged variant's `.incomplete` trace is
+/// carried over, the merge exits 1 naming it, and its files equal the unsharded run's.
+fn merged_failures_equal_the_unsharded_sweep(dir: &Path, models: &str) {
+    for k in 0..2 {
+        let spec = format!("{k}/2");
+        let a = [
+            "sweep",
+            "paper-fig7",
+            "--set",
+            models,
+            "--set",
+            "duration_s=0.2",
+            "--out",
+            "sh",
+            "--shard",
+            &spec,
+        ];
+        let o = arns(&a, dir);
+        assert_eq!(
+            o.status.code(),
+            Some(if k == 0 { 0 } else { 1 }),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let o = arns(&["sweep-merge", "merged", "sh"], dir);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: v001 diverged"),
+        "{}",
+        stderr(&o)
+    );
+    assert_same_files(&dir.join("out"), &dir.join("merged"));
 }
 
 #[test]
