@@ -12,6 +12,14 @@
 //! `sweep.shard-K-of-N.json`). Variants share nothing, so a variant's CSV is byte-identical
 //! whatever the number of threads or shards. A variant that fails (diverges, MuJoCo error,
 //! model that does not fit) does not stop the others; its status is in the index.
+//!
+//! The index names its plan ([`Plan::hash`], SHA-256 of the base scenario's resolved JSON
+//! and the axes) and the program that wrote it ([`Provenance`]), and a tidy table
+//! (`sweep.csv`, [`table`](write_table)) is written beside it. With
+//! [`SweepOptions::resume`], a variant that the index already in the directory (same plan,
+//! shard and program) records as completed, with its files present, is reused instead of
+//! run. [`scheduler`] finds the shard of a Slurm array task or a Kubernetes Indexed Job pod;
+//! [`merge`] checks a plan's shard indexes and merges them into the unsharded sweep's files.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
