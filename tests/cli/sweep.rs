@@ -767,3 +767,59 @@ fn auto_shard_without_usable_variables_exits_2_naming_them() {
         );
     }
 }
+
+/// A sweep stopped by SIGTERM (a preempted job) keeps its completed variant; the re-run
+/// reuses it, runs the rest, and ends with the files of an uninterrupted sweep.
+#[test]
+fn a_terminated_sweep_resumes_where_it_stopped() {
+    let dir_guard = common::scratch("sweep-resume");
+    let dir = dir_guard.path().to_path_buf();
+    let args = [
+        "sweep",
+        "paper-fig7",
+        "--set",
+        "duration_s=0.2,30",
+        "--jobs",
+        "1",
+        "--out",
+        "out",
+    ];
+    let child = common::spawn_in(&args, &dir);
+    let start = std::time::Instant::now();
+    while !(dir.join("out/v000.summary.json").is_file()
+        && dir.join("out/v001.csv.partial").is_file())
+    {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "the sweep never reached v001"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let k = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    let index = read_json(&dir.join("out/sweep.json"));
+    assert_eq!(index["variants"][0]["status"]["kind"], "completed");
+    assert_eq!(index["variants"][1]["status"]["kind"], "interrupted");
+    let v000 = mtime(&dir.join("out/v000.csv"));
+
+    let o = arns(&args, &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = common::stdout(&o);
+    assert!(
+        out.contains("1 of 2 variants were already complete"),
+        "{out}"
+    );
+    assert_eq!(mtime(&dir.join("out/v000.csv")), v000);
+    assert!(!dir.join("out/v001.csv.incomplete").exists());
+
+    let mut fresh = args.to_vec();
+    fresh[7] = "fresh";
+    let o = arns(&fresh, &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_files(&dir.join("fresh"), &dir.join("out"));
+}
