@@ -129,13 +129,15 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
     }
     match cli.command {
         Command::List => {
+            let mut text = String::new();
             for name in CATALOG.scenario_names() {
                 let desc = CATALOG
                     .load_scenario(name)
                     .map(|l| l.scenario.description)
                     .unwrap_or_else(|e| format!("(invalid: {e})"));
-                println!("{name:<18} {desc}");
+                text.push_str(&format!("{name:<18} {desc}\n"));
             }
+            emit(&text)?;
             Ok(0)
         }
         Command::Validate { scenario } => {
@@ -162,13 +164,13 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
                 serde_json::to_string_pretty(&resolved.into_scenario().map_err(bad_input)?)
             }
             .map_err(runtime)?;
-            println!("{text}");
+            emit(&(text + "\n"))?;
             Ok(0)
         }
         Command::Schema => {
             let text = serde_json::to_string_pretty(&harness::schema::scenario_schema())
                 .map_err(runtime)?;
-            println!("{text}");
+            emit(&(text + "\n"))?;
             Ok(0)
         }
         Command::Check(a) => commands::check::main(a),
@@ -221,6 +223,19 @@ fn tissue_bodies(prep: &Prepared) -> Vec<String> {
         .filter(|&b| b != 0)
         .filter_map(|b| m.id_to_name(ObjType::Body, b).map(str::to_owned))
         .collect()
+}
+
+/// Writes `text` to stdout. A reader that stops early (`arns show X | head`) is not an error:
+/// the rest is not wanted.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(runtime(anyhow::Error::new(e).context("writing to stdout")))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// What a Rerun recording says about a prepared run (properties), and its scene (geometry,

@@ -12,7 +12,8 @@
 //! Outputs are new numpy arrays, so keeping them across steps is safe.
 
 // The Python C API through PyO3's macros (crate-level exemption, as in mujoco-sys and mujoco);
-// this crate's own code has no `unsafe` block.
+// this crate's own `unsafe` is the in-place read of contiguous float64 numpy inputs in
+// `arrays.rs` (two blocks, each with its SAFETY argument).
 #![allow(unsafe_code)]
 
 use pyo3::prelude::*;

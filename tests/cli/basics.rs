@@ -220,3 +220,23 @@ fn unknown_embedded_name_lists_the_available_ones() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("finger-press"), "{}", stderr(&o));
 }
+
+/// `arns show X | head`: a reader that closes the pipe early is not an error (exit 0, no
+/// panic), for every command whose output is made to be piped.
+#[test]
+fn a_closed_stdout_pipe_is_not_an_error() {
+    for args in [&["show", "finger-press"][..], &["schema"], &["list"]] {
+        let mut child = common::arns()
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("arns");
+        // Closed before the program writes anything.
+        drop(child.stdout.take());
+        let o = child.wait_with_output().expect("arns");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
