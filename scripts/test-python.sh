@@ -15,7 +15,9 @@ if ! cmp -s "$req" "$venv/requirements-test.txt" 2>/dev/null; then
   "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$req"
   cp "$req" "$venv/requirements-test.txt"
 fi
-cargo build --release --bin arns
+# The whole workspace, as .ci/run and scripts/test.sh build it (nothing to do after them):
+# `--bin arns` alone would unify other dependency features and rebuild rerun.
+cargo build --release --workspace --all-targets
 export ARNS_BIN="$target/release/arns"
 wheels="$target/python-wheels"
 rm -rf "$wheels"
