@@ -28,6 +28,7 @@ import json
 import math
 import os
 import subprocess
+import shutil
 import sys
 import tempfile
 import time
@@ -199,8 +200,23 @@ class Thermal:
         return self.t_ac
 
 
-def load():
-    sc = json.load(open(os.path.join(ROOT, "scenarios", "finger-press.json")))
+def arns_binary(given=None):
+    """The `arns` binary: `given`, else $ARNS_BIN, else `arns` on PATH, else the repository's
+    target/release/arns."""
+    for path in (given, os.environ.get("ARNS_BIN"), shutil.which("arns"),
+                 os.path.join(ROOT, "target", "release", "arns")):
+        if path and os.path.isfile(path):
+            return path
+    sys.exit("the resolved finger-press scenario comes from `arns show finger-press`: build it "
+             "(cargo build --release) or name the binary with --arns or ARNS_BIN")
+
+
+def load(arns=None):
+    """The resolved finger-press scenario (`arns show`: the committed file extends a base)
+    and its model in PyPI mujoco."""
+    text = subprocess.run([arns_binary(arns), "show", "finger-press"], check=True,
+                          capture_output=True, text=True).stdout
+    sc = json.loads(text)
     m = mujoco.MjModel.from_xml_path(os.path.join(ROOT, "models", sc["model"]))
     m.opt.timestep = sc["timestep_s"]
     return sc, m
@@ -359,10 +375,12 @@ def plot(tr, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--compare", metavar="ARNS_BIN", help="the arns binary to cross-check against")
+    ap.add_argument("--arns", metavar="ARNS_BIN",
+                    help="the arns binary that resolves the scenario (default: $ARNS_BIN, PATH, target/release)")
     ap.add_argument("--plot", default="lwr4_upstream_mujoco.png", help="plot file (PNG)")
     ap.add_argument("--csv", help="write the trace (t, depth_m, force_n, t_ac, pain_class)")
     args = ap.parse_args()
-    sc, m = load()
+    sc, m = load(args.arns)
     t0 = time.perf_counter()
     tr = run(sc, m)
     wall = time.perf_counter() - t0

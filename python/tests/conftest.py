@@ -29,6 +29,13 @@ def cli():
     return arns_bin()
 
 
+def resolved_scenario(name):
+    """`arns show NAME`: the scenario with every default and its base resolved (the committed
+    files extend abstract bases and hold only what differs)."""
+    out = subprocess.run([arns_bin(), "show", name], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
 @pytest.fixture(scope="session")
 def finger_press(cli, tmp_path_factory):
     """Runs `arns run finger-press`, writes its stimulus (the run's own t, depth_m and t_ac

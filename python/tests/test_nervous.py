@@ -1,14 +1,13 @@
 """arns.Nervous: faults as in arns-core (finite passive torques, a fault message, class IV),
 memory order of J_c and M, shapes, reset."""
 
-import json
 import math
 
 import numpy as np
 import pytest
 
 import arns
-from conftest import ROOT
+from conftest import resolved_scenario
 
 N = 7
 Q_TASK = np.array([0.0, 0.52, 0.0, -0.87, 0.0, 0.17, 0.0])
@@ -31,7 +30,7 @@ def bench_depth(k):
 
 @pytest.fixture(scope="module")
 def fp_config():
-    sc = json.loads((ROOT / "scenarios" / "finger-press.json").read_text())
+    sc = resolved_scenario("finger-press")
     return arns.Config(sc["arns"]), sc["arns"]
 
 

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 import arns
-from conftest import ROOT
+from conftest import ROOT, resolved_scenario
 from test_nervous import N, Q_TASK, bench_inputs
 
 sys.path.insert(0, str(ROOT / "benches"))
@@ -15,8 +15,7 @@ import nervous_py  # noqa: E402
 
 
 def test_port_matches_the_wheel_through_a_press_and_a_fault():
-    import json
-    sc = json.loads((ROOT / "scenarios" / "finger-press.json").read_text())
+    sc = resolved_scenario("finger-press")
     cfg = arns.Config(sc["arns"])
     m, jc, q, qd, g = bench_inputs()
     wheel = arns.Nervous(cfg, N, 1e-3, Q_TASK)
