@@ -82,7 +82,10 @@ class Motion:
 
 def main():
     reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
-    sc = json.load(open(os.path.join(ROOT, "scenarios", "finger-press.json")))
+    # The resolved scenario (`arns show`): the committed file extends a base.
+    arns = os.environ.get("ARNS_BIN") or os.path.join(ROOT, "target", "release", "arns")
+    sc = json.loads(subprocess.run([arns, "show", "finger-press"], check=True,
+                                   capture_output=True, text=True).stdout)
     m = mujoco.MjModel.from_xml_path(os.path.join(ROOT, "models", sc["model"]))
     m.opt.timestep = sc["timestep_s"]
     dt = sc["timestep_s"]
