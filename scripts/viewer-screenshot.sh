@@ -2,7 +2,8 @@
 # Screenshot of the Rerun 0.36 web viewer showing a real recording (SCENARIO, default
 # finger-press).
 # Run from the repo root, as root, on Debian bookworm:  scripts/viewer-screenshot.sh
-# Writes docs/figures/viewer-$SCENARIO.png (1600x1000).
+# Writes docs/figures/viewer-$SCENARIO.png (1600x1000). SCENARIO=compare:NAME records
+# `arns compare NAME --connect` (both runs side by side) into docs/figures/viewer-compare-NAME.png.
 #
 # Why the web viewer: the native viewer under Xvfb shows a black window (llvmpipe);
 # the wasm web viewer in headless Chromium (SwiftShader) renders fine, but needs
@@ -18,7 +19,7 @@ WAIT_S=${WAIT_S:-230}
 WEB_PORT=${WEB_PORT:-9090}
 GRPC_PORT=${GRPC_PORT:-9877}
 SCENARIO=${SCENARIO:-finger-press}
-OUT_PNG=${OUT_PNG:-docs/figures/viewer-$SCENARIO.png}
+OUT_PNG=${OUT_PNG:-docs/figures/viewer-${SCENARIO//:/-}.png}
 [ -f Cargo.toml ] || { echo "viewer-screenshot: run from the repo root" >&2; exit 1; }
 start=$(date +%s)
 
@@ -62,9 +63,31 @@ mkdir -p "$tmp/pw"
 (cd "$tmp/pw" && npm init -y >/dev/null && npm install --silent --no-audit --no-fund playwright-core >/dev/null)
 
 # --- 2. recording ---------------------------------------------------------
-rrd="$tmp/$SCENARIO.rrd"
+# The workspace's build, as CI makes it (`cargo run` of the binary alone would unify other
+# dependency features and rebuild rerun).
+cargo build --release --workspace --all-targets
+target=$(cargo metadata --format-version 1 --no-deps |
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+arns="$target/release/arns"
+rrd="$tmp/${SCENARIO//:/-}.rrd"
 echo "viewer-screenshot: recording $SCENARIO" >&2
-cargo run --release -- run "$SCENARIO" --rrd "$rrd"
+case "$SCENARIO" in
+  compare:*)
+    # `arns compare NAME --connect` into a receiver that saves the live recording.
+    # Job control on: a background job of a script otherwise ignores SIGINT, and the
+    # receiver closes its file on SIGINT.
+    set -m
+    "$RERUN" --bind 127.0.0.1 --port "$GRPC_PORT" --save "$rrd" >"$tmp/rx.log" 2>&1 &
+    rx=$!
+    set +m
+    until (exec 3<>"/dev/tcp/127.0.0.1/$GRPC_PORT") 2>/dev/null; do sleep 0.2; done
+    "$arns" compare "${SCENARIO#compare:}" --connect="rerun+http://127.0.0.1:$GRPC_PORT/proxy" \
+      --realtime=0 --out "$tmp/compare" >/dev/null
+    kill -INT "$rx"
+    wait "$rx" || true
+    ;;
+  *) "$arns" run "$SCENARIO" --rrd "$rrd" ;;
+esac
 [ -s "$rrd" ] || { echo "viewer-screenshot: no recording at $rrd" >&2; exit 1; }
 
 # --- 3. serve it (127.0.0.1 only) -----------------------------------------
