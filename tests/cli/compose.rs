@@ -9,14 +9,7 @@ use crate::common;
 
 use common::{run_in, stderr, stdout};
 
-use sha2::{Digest, Sha256};
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
+use crate::trace_digests::sha256_hex;
 
 #[test]
 fn embedded_scenarios_resolve_as_before_they_used_extends() {

@@ -29,6 +29,7 @@ use serde_json::{Map, Value};
 
 use crate::catalog::Catalog;
 use crate::scenario::{json_syntax_message, Scenario, ScenarioError};
+use crate::sweep::path::kind_of;
 use crate::sweep::JsonPath;
 
 /// Top-level field naming the base scenario.
@@ -163,7 +164,7 @@ fn resolve_chain(
             "",
             format!(
                 "expected a JSON object (a scenario), got {}{}",
-                kind(&value),
+                kind_of(&value),
                 chain_suffix(chain)
             ),
         ));
@@ -209,17 +210,6 @@ fn resolve_chain(
         merged = apply_set(merged, &set, &file, chain)?;
     }
     Ok((merged, is_abstract))
-}
-
-fn kind(v: &Value) -> &'static str {
-    match v {
-        Value::Null => "null",
-        Value::Bool(_) => "a boolean",
-        Value::Number(_) => "a number",
-        Value::String(_) => "a string",
-        Value::Array(_) => "an array",
-        Value::Object(_) => "an object",
-    }
 }
 
 /// Locate `name`, the base of `me`: a file relative to `me`'s directory (or an absolute
@@ -323,7 +313,7 @@ fn apply_set(
         other => Err(ScenarioError::new(
             file,
             "",
-            format!("expected a JSON object, got {}", kind(&other)),
+            format!("expected a JSON object, got {}", kind_of(&other)),
         )),
     }
 }

@@ -95,7 +95,7 @@ pub enum SweepError {
 
 mod index;
 pub mod merge;
-mod path;
+pub(crate) mod path;
 pub mod scheduler;
 mod table;
 
