@@ -159,14 +159,27 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             Ok(0)
         }
         Command::Show { scenario } => {
-            let (resolved, _) = CATALOG.resolve_scenario(&scenario).map_err(bad_input)?;
+            let (resolved, origin) = CATALOG.resolve_scenario(&scenario).map_err(bad_input)?;
             let text = if resolved.is_abstract {
                 // An abstract base: what its chain writes, still marked abstract.
                 let mut v = resolved.value;
                 v[harness::compose::ABSTRACT] = true.into();
                 serde_json::to_string_pretty(&v)
             } else {
-                serde_json::to_string_pretty(&resolved.into_scenario().map_err(bad_input)?)
+                let scenario = resolved.into_scenario().map_err(bad_input)?;
+                // The patches as the model resolves them (body + group selections become
+                // geoms), on stderr so that stdout stays a loadable scenario.
+                if !scenario.robot.patches.is_empty() {
+                    let loaded = harness::catalog::Loaded {
+                        scenario: scenario.clone(),
+                        origin,
+                    };
+                    let prep = Prepared::new(&CATALOG, loaded).map_err(bad_input)?;
+                    for line in prep.patch_listing() {
+                        eprintln!("{line}");
+                    }
+                }
+                serde_json::to_string_pretty(&scenario)
             }
             .map_err(runtime)?;
             emit(&(text + "\n"))?;
@@ -434,6 +447,15 @@ fn run_command(
     })
 }
 
+fn peaks(p: &harness::record::summary::Peak) -> String {
+    format!(
+        "peak depth {:.3} mm, peak normal force {:.2} N, peak stress {:.3} kPa",
+        p.depth_m * 1e3,
+        p.force_n,
+        p.stress_pa * 1e-3
+    )
+}
+
 fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: Option<&Path>) {
     println!(
         "scenario {}: {} steps of {} s ({} s simulated)",
@@ -459,21 +481,19 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
             .map(|t| format!("{} at {:.3} s", t.change, t.t))
             .collect();
         println!(
-            "  patch {}: {}",
+            "  patch {}: {}; {}",
             p.name,
             if changes.is_empty() {
                 "stayed in class I".to_owned()
             } else {
                 changes.join(", ")
-            }
+            },
+            peaks(&p.peak)
         );
     }
-    println!(
-        "  peak depth {:.3} mm, peak normal force {:.2} N, peak stress {:.3} kPa",
-        s.peak.depth_m * 1e3,
-        s.peak.force_n,
-        s.peak.stress_pa * 1e-3
-    );
+    if s.patches.is_empty() {
+        println!("  {}", peaks(&s.peak));
+    }
     println!(
         "  final class: pain {}, thermal {}",
         s.final_pain_class, s.final_thermal_class

@@ -221,6 +221,41 @@ fn unknown_embedded_name_lists_the_available_ones() {
     assert!(stderr(&o).contains("finger-press"), "{}", stderr(&o));
 }
 
+#[test]
+fn show_lists_the_patches_as_the_model_resolves_them() {
+    let dir_guard = common::scratch("show-patches");
+    let dir = dir_guard.path().to_path_buf();
+    // ur5e-skin selects its pads by body and geom group: the listing names the geoms.
+    let o = run(&["show", "ur5e-forearm-bump"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(
+        lines[0].starts_with("patch fingertip: 1 geom: fingertip (body fingertip"),
+        "{err}"
+    );
+    assert_eq!(
+        lines[1],
+        "patch forearm: 1 geom: ur_forearm_pad (body ur_link3, group 1, Capsule, r 72.0 mm); \
+         E* 155.3 kPa; up to 4 contacts"
+    );
+    assert!(
+        lines[2].starts_with("patch upperarm: 1 geom: ur_upperarm_pad (body ur_link2, group 1"),
+        "{err}"
+    );
+    // stdout stays a scenario that loads.
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("show prints JSON");
+    assert_eq!(v["robot"]["patches"]["forearm"]["bodies"][0], "ur_link3");
+    // The fingertip form lists nothing.
+    let o = run(&["show", "finger-press"], &dir);
+    assert!(
+        o.status.success() && stderr(&o).is_empty(),
+        "{}",
+        stderr(&o)
+    );
+}
+
 /// `arns show X | head`: a reader that closes the pipe early is not an error (exit 0, no
 /// panic), for every command whose output is made to be piped.
 #[test]

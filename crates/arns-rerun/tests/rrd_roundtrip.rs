@@ -149,6 +149,8 @@ fn record<'a>(
         xi: signal,
         pain_class: PainClass::I,
         patch_classes: &[],
+        patches: &[],
+        skin_contacts: &[],
         thermal_class: ThermalClass::Normal,
         q,
         q_d: q,
@@ -207,6 +209,8 @@ fn write_run_counting(
             xi: 0.5,
             pain_class: pain_class(k),
             patch_classes: &[],
+            patches: &[],
+            skin_contacts: &[],
             thermal_class: thermal_class(k),
             contact,
             ..record(k, &q, &xpos, &xquat, 0.1)
@@ -528,6 +532,8 @@ fn overhead_per_step() {
             t_ac: 1.0,
             pain_class: PainClass::from_number(1 + (k / 15_000) as u8).unwrap_or(PainClass::IV),
             patch_classes: &[],
+            patches: &[],
+            skin_contacts: &[],
             contact: Some(ContactViz {
                 point_in_world: [0.0; 3],
                 force_in_world: [0.0, 0.0, 1.0],

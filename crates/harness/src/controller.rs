@@ -53,6 +53,9 @@ pub struct ContactStimulus {
     pub stress_pa: f64,
     /// Radius r_c of the touching object (its geom's; the scenario's default otherwise), m.
     pub object_radius_m: f64,
+    /// Effective Hertz radius of the pair R = r_t r_c / (r_t + r_c), m (r_t the tissue
+    /// geom's radius).
+    pub hertz_radius_m: f64,
     /// Contact point, m.
     pub point_in_world: [f64; 3],
     /// Unit direction u_c of the contact force on the robot (from the object into the robot).
@@ -75,6 +78,7 @@ impl ContactStimulus {
             force_n: 0.0,
             stress_pa: 0.0,
             object_radius_m: 0.0,
+            hertz_radius_m: 0.0,
             point_in_world: [0.0; 3],
             normal: [0.0; 3],
             jacobian: DMatrix::zeros(3, n_joints),

@@ -23,6 +23,10 @@ pub struct Prepared {
     pub(crate) actuator_ids: Vec<usize>,
     pub(crate) keyframe: Option<usize>,
     pub(crate) q_task: Vec<f64>,
+    /// The geom ids of each tissue patch (`robot.patches` order; one for the fingertip).
+    pub(crate) patch_geoms: Vec<Vec<usize>>,
+    /// The Hertz radius of each geom (None: not a sphere, capsule, cylinder or ellipsoid).
+    pub(crate) geom_radius_m: Vec<Option<f64>>,
 }
 
 /// Failure to prepare a run: bad input (exit 2).
@@ -95,25 +99,30 @@ impl Prepared {
         // Resolve the event and tissue names now, so that a misspelt body, joint or geom is
         // bad input (exit 2, before any output file exists), not a failure at t = 0.
         Script::new(&sc, &model, &file)?;
-        if r.patches.is_empty() {
+        let sensor = if r.patches.is_empty() {
             TissueSensor::new(
                 &model,
                 &r.tissue_geoms,
                 dof_adr.clone(),
                 r.default_object_radius_m,
                 &file,
-            )?;
+            )?
         } else {
             let patches: Vec<_> = r.patches.iter().collect();
             TissueSensor::with_patches(
                 &model,
                 &patches,
+                &sc.arns,
                 dof_adr.clone(),
                 r.default_object_radius_m,
                 &file,
-            )?;
-        }
+            )?
+        };
         Ok(Self {
+            patch_geoms: sensor.patch_geoms(),
+            geom_radius_m: (0..model.ngeom())
+                .map(|g| sensor.geom_radius_m(g))
+                .collect(),
             joint_names: r.joints.clone(),
             scenario: sc,
             origin_name: file,
@@ -136,6 +145,60 @@ impl Prepared {
     /// and prepare it.
     pub fn from_json(catalog: &Catalog, json: &str) -> Result<Self, PrepareError> {
         Self::new(catalog, catalog.load_scenario_json(json)?)
+    }
+
+    /// The resolved tissue patches, one line each: name, pool size, E* and each geom (its
+    /// name or `#id`, body, MuJoCo type and Hertz radius). With `robot.tissue_geoms` the one
+    /// patch is `fingertip`.
+    pub fn patch_listing(&self) -> Vec<String> {
+        let sc = &self.scenario;
+        let m = &self.model;
+        let name_of = |t: ObjType, id: usize| {
+            m.id_to_name(t, id)
+                .map_or_else(|| format!("#{id}"), str::to_owned)
+        };
+        // The fingertip form aggregates its contacts into one stimulus.
+        let patches: Vec<(&str, arns_core::config::TissueConfig, usize)> =
+            if sc.robot.patches.is_empty() {
+                vec![("fingertip", sc.arns.tissue.clone(), 1)]
+            } else {
+                sc.robot
+                    .patches
+                    .iter()
+                    .map(|(n, p)| (n.as_str(), p.spec(&sc.arns).tissue, p.max_contacts))
+                    .collect()
+            };
+        patches
+            .iter()
+            .zip(&self.patch_geoms)
+            .map(|((name, tissue, max_contacts), geoms)| {
+                let e_star = arns_core::tissue::Tissue::new(tissue).effective_modulus_pa();
+                let list: Vec<String> = geoms
+                    .iter()
+                    .map(|&g| {
+                        let radius = self.geom_radius_m[g].map_or_else(
+                            || "no radius".to_owned(),
+                            |r| format!("r {:.1} mm", r * 1e3),
+                        );
+                        format!(
+                            "{} (body {}, group {}, {:?}, {radius})",
+                            name_of(ObjType::Geom, g),
+                            name_of(ObjType::Body, m.geom_body(g)),
+                            m.geom_group(g),
+                            m.geom_type(g),
+                        )
+                    })
+                    .collect();
+                format!(
+                    "patch {name}: {} geom{}: {}; E* {:.1} kPa; up to {} contacts",
+                    geoms.len(),
+                    if geoms.len() == 1 { "" } else { "s" },
+                    list.join(", "),
+                    e_star * 1e-3,
+                    max_contacts
+                )
+            })
+            .collect()
     }
 
     /// Number of controlled joints.

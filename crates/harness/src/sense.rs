@@ -25,6 +25,7 @@ use mujoco::{Data, GeomType, GravityWorkspace, Model, ObjType};
 use nalgebra::{DMatrix, Vector3};
 
 use crate::controller::ContactStimulus;
+use crate::record::{PatchReading, SkinContactViz};
 use crate::scenario::{resolve_name, PatchDef, ScenarioError};
 
 /// The contact quantities of one step.
@@ -46,6 +47,16 @@ pub struct ContactSample {
     pub object_body: usize,
 }
 
+/// Mean Hertz pressure σ = F / (π a²) with a³ = 3 F R / (4 E*); 0 without force.
+fn hertz_stress(force_n: f64, hertz_radius_m: f64, modulus_pa: f64) -> f64 {
+    if force_n > 0.0 {
+        let a = (3.0 * force_n * hertz_radius_m / (4.0 * modulus_pa)).cbrt();
+        force_n / (std::f64::consts::PI * a * a)
+    } else {
+        0.0
+    }
+}
+
 /// Tissue sensor bound to one model.
 #[derive(Debug)]
 pub struct TissueSensor {
@@ -55,6 +66,8 @@ pub struct TissueSensor {
     /// Per entry of [`TissueSensor::sample_patches`]'s list: the MuJoCo contact that defines
     /// it (its deepest point), allocated with the list.
     patch_contact: Vec<usize>,
+    /// E* of each patch's tissue against its object, Pa.
+    patch_modulus_pa: Vec<f64>,
     geom_radius_m: Vec<Option<f64>>,
     default_object_radius_m: f64,
     dofs: Vec<usize>,
@@ -108,10 +121,11 @@ impl TissueSensor {
     /// patch's geoms by name and by body + group. Refused (with the JSON path): an unknown
     /// geom or body, a patch that selects no geom, a geom in two patches, and a patch geom
     /// with no radius for the Hertz law (spheres, capsules, cylinders and ellipsoids have
-    /// one).
+    /// one). `arns` gives the tissue of a patch without its own (for its Hertz stress).
     pub fn with_patches(
         model: &std::sync::Arc<Model>,
         patches: &[(&String, &PatchDef)],
+        arns: &arns_core::ArnsConfig,
         dofs: Vec<usize>,
         default_object_radius_m: f64,
         file: &str,
@@ -177,7 +191,14 @@ impl TissueSensor {
         }
         let mut sensor = Self::build(model, patch_of, dofs, default_object_radius_m)?;
         // One entry per contact the skin can feel at once, as the simulation's list.
-        sensor.patch_contact = vec![0; patches.iter().map(|(_, p)| p.max_contacts).sum()];
+        let pool = patches.iter().map(|(_, p)| p.max_contacts).sum();
+        sensor.patch_contact = vec![0; pool];
+        sensor.patch_modulus_pa = patches
+            .iter()
+            .map(|(_, p)| {
+                arns_core::tissue::Tissue::new(&p.spec(arns).tissue).effective_modulus_pa()
+            })
+            .collect();
         Ok(sensor)
     }
 
@@ -194,6 +215,7 @@ impl TissueSensor {
         Ok(Self {
             patch_of,
             patch_contact: Vec::new(),
+            patch_modulus_pa: Vec::new(),
             geom_radius_m,
             default_object_radius_m,
             dofs,
@@ -210,6 +232,24 @@ impl TissueSensor {
 
     fn is_tissue(&self, geom: usize) -> bool {
         self.patch_of[geom].is_some()
+    }
+
+    /// The geoms of each patch, by patch id (the fingertip's for `robot.tissue_geoms`).
+    pub fn patch_geoms(&self) -> Vec<Vec<usize>> {
+        let n = self.patch_of.iter().flatten().max().map_or(0, |&p| p + 1);
+        let mut out = vec![Vec::new(); n];
+        for (g, p) in self.patch_of.iter().enumerate() {
+            if let Some(p) = p {
+                out[*p].push(g);
+            }
+        }
+        out
+    }
+
+    /// The radius the Hertz law takes for geom `g` (spheres, capsules and cylinders: their
+    /// radius; ellipsoids: the smallest semi-axis), m.
+    pub fn geom_radius_m(&self, g: usize) -> Option<f64> {
+        self.geom_radius_m.get(g).copied().flatten()
     }
 
     /// Read contacts, J_c, M and τ_G after `mj_step1`.
@@ -281,8 +321,17 @@ impl TissueSensor {
     /// pairs than ever before); returns n. Several MuJoCo contact points between a patch and
     /// one body are one contact: the deepest point gives δ, the point, u_c, J_c and r_c
     /// (as the single-patch aggregation), so a contact split into coincident halves is felt
-    /// once. Sorted deepest first.
-    pub fn sample_patches(&mut self, data: &Data, out: &mut Vec<ContactStimulus>) -> usize {
+    /// once. Sorted deepest first. A contact that was there in the previous step (same patch
+    /// and body) gets δ̇ from its previous depth and the force and stress
+    /// [`TissueSensor::patch_forces`] measured then (`previous`); a new one δ̇ = δ/T_s
+    /// (`dt_s`) and no force yet, as the fingertip's stimulus.
+    pub fn sample_patches(
+        &mut self,
+        data: &Data,
+        out: &mut Vec<ContactStimulus>,
+        previous: &[SkinContactViz],
+        dt_s: f64,
+    ) -> usize {
         let model = data.model();
         let mut n = 0;
         for (i, c) in data.contacts().enumerate() {
@@ -336,6 +385,17 @@ impl TissueSensor {
             } else {
                 c.geom1
             };
+            let r_c = entry.object_radius_m;
+            let r_t = self.geom_radius_m[tissue_geom].unwrap_or(r_c);
+            entry.hertz_radius_m = r_t * r_c / (r_t + r_c);
+            let before = previous
+                .iter()
+                .find(|p| p.patch == entry.patch && p.object_body == entry.object_body)
+                .copied()
+                .unwrap_or_default();
+            entry.depth_rate_m_per_s = (entry.depth_m - before.depth_m) / dt_s;
+            entry.force_n = before.force_n;
+            entry.stress_pa = before.stress_pa;
             data.jac(model.geom_body(tissue_geom), c.pos, &mut self.jacp, None);
             for r in 0..3 {
                 for (col, &dof) in self.dofs.iter().enumerate() {
@@ -366,15 +426,67 @@ impl TissueSensor {
                 total += data.contact_force(i)[0].max(0.0);
             }
         }
-        let stress = if total > 0.0 {
-            // Hertz: a³ = 3 F R / (4 E*); mean pressure σ = F / (π a²).
-            let a = (3.0 * total * sample.hertz_radius_m / (4.0 * effective_modulus_pa)).cbrt();
-            total / (std::f64::consts::PI * a * a)
-        } else {
-            0.0
-        };
+        let stress = hertz_stress(total, sample.hertz_radius_m, effective_modulus_pa);
         let u = Vector3::from(sample.u_c);
         let f = u * total;
         (total, stress, [f.x, f.y, f.z])
+    }
+
+    /// After `mj_step2` and [`TissueSensor::sample_patches`] (`contacts`, this step's):
+    /// each contact's normal force (the sum over its MuJoCo points), its force on the robot
+    /// and its Hertz stress (its own force and R, its patch's E*) into `viz`; each patch's
+    /// [`PatchReading`] into `patches`. `viz` is the next step's `previous`.
+    pub fn patch_forces(
+        &self,
+        data: &Data,
+        contacts: &[ContactStimulus],
+        viz: &mut [SkinContactViz],
+        patches: &mut [PatchReading],
+    ) {
+        let model = data.model();
+        for (v, c) in viz.iter_mut().zip(contacts) {
+            *v = SkinContactViz {
+                patch: c.patch,
+                object_body: c.object_body,
+                depth_m: c.depth_m,
+                force_n: 0.0,
+                stress_pa: 0.0,
+                point_in_world: c.point_in_world,
+                force_in_world: [0.0; 3],
+            };
+        }
+        for (i, c) in data.contacts().enumerate() {
+            if c.depth_m() <= 0.0 {
+                continue;
+            }
+            let (tissue_geom, object_geom) = match (self.patch_of[c.geom1], self.patch_of[c.geom2])
+            {
+                (_, Some(_)) => (c.geom2, c.geom1),
+                (Some(_), None) => (c.geom1, c.geom2),
+                (None, None) => continue,
+            };
+            let (patch, body) = (self.patch_of[tissue_geom], model.geom_body(object_geom));
+            let found = contacts
+                .iter()
+                .position(|s| Some(s.patch) == patch && s.object_body == body);
+            if let Some(j) = found.filter(|&j| j < viz.len()) {
+                viz[j].force_n += data.contact_force(i)[0].max(0.0);
+            }
+        }
+        patches.fill(PatchReading::default());
+        for (v, c) in viz.iter_mut().zip(contacts) {
+            v.force_in_world = c.normal.map(|u| u * v.force_n);
+            let modulus = self
+                .patch_modulus_pa
+                .get(c.patch)
+                .copied()
+                .unwrap_or(f64::NAN);
+            v.stress_pa = hertz_stress(v.force_n, c.hertz_radius_m, modulus);
+            if let Some(p) = patches.get_mut(c.patch) {
+                p.depth_m = p.depth_m.max(c.depth_m);
+                p.force_n += v.force_n;
+                p.stress_pa = p.stress_pa.max(v.stress_pa);
+            }
+        }
     }
 }

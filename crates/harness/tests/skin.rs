@@ -67,6 +67,76 @@ fn forearm_bump_is_felt_by_the_forearm_patch_alone() {
 }
 
 #[test]
+fn each_patch_reports_its_own_depth_force_and_hertz_stress() {
+    let prep = common::prepared("forearm-bump", Some(1.4));
+    let (forearm, fingertip) = (
+        patch_index(&prep, "forearm"),
+        patch_index(&prep, "fingertip"),
+    );
+    // The forearm pad's Ecoflex 00-30 (E 118 kPa, ν 0.49) against steel (200 GPa, ν 0.3).
+    let e_star = 1.0 / ((1.0 - 0.49_f64.powi(2)) / 118e3 + (1.0 - 0.3_f64.powi(2)) / 200e9);
+    let mut sim = Simulation::new(&prep).unwrap();
+    let mut previous: Option<(usize, f64, f64)> = None;
+    let (mut checked, mut peak_stress) = (0, 0.0_f64);
+    for _ in 0..prep.scenario.steps() {
+        let (step, leading, patches, contacts) = {
+            let rec = sim.step().unwrap().record;
+            let leading = (rec.depth_m, rec.force_n, rec.stress_pa);
+            (
+                rec.step,
+                leading,
+                rec.patches.to_vec(),
+                rec.skin_contacts.to_vec(),
+            )
+        };
+        let stimuli: Vec<_> = sim.contacts().to_vec();
+        assert_eq!(patches.len(), 3);
+        assert_eq!(contacts.len(), stimuli.len());
+        // The leading columns are the first patch's (the untouched fingertip).
+        assert_eq!(leading, (0.0, 0.0, 0.0));
+        assert_eq!(patches[fingertip], Default::default());
+        // A stimulus carries the previous step's measurement of the same contact.
+        for s in &stimuli {
+            match previous {
+                Some((body, f, st)) if body == s.object_body => {
+                    assert_eq!((s.force_n, s.stress_pa), (f, st), "step {step}");
+                }
+                _ => assert_eq!(s.force_n, 0.0, "a new contact has no force yet"),
+            }
+        }
+        previous = contacts
+            .first()
+            .map(|c| (c.object_body, c.force_n, c.stress_pa));
+        let Some(c) = contacts.first() else {
+            assert_eq!(patches[forearm], Default::default());
+            continue;
+        };
+        assert_eq!(c.patch, forearm);
+        let p = patches[forearm];
+        assert_eq!((p.depth_m, p.force_n), (c.depth_m, c.force_n));
+        if c.force_n > 0.0 {
+            let r = stimuli[0].hertz_radius_m;
+            let a = (3.0 * c.force_n * r / (4.0 * e_star)).cbrt();
+            let want = c.force_n / (std::f64::consts::PI * a * a);
+            assert!(
+                (p.stress_pa - want).abs() <= 1e-9 * want,
+                "{} vs {want}",
+                p.stress_pa
+            );
+            let u = stimuli[0].normal;
+            for (f, u) in c.force_in_world.iter().zip(u) {
+                assert!((f - u * c.force_n).abs() < 1e-12);
+            }
+            checked += 1;
+            peak_stress = peak_stress.max(p.stress_pa);
+        }
+    }
+    assert!(checked > 5, "{checked} steps with a forearm force");
+    // The softer pad spreads the same force: tens of kPa, not the fingertip's hundreds.
+    assert!((10e3..100e3).contains(&peak_stress), "{peak_stress}");
+}
+
+#[test]
 fn one_pair_of_bodies_is_one_contact_however_many_points_mujoco_makes() {
     // The sensor merges every MuJoCo contact point between a patch and one body; in
     // forearm-bump at most one stimulus per step reaches the skin.

@@ -2,8 +2,12 @@
 //!
 //! Columns: `t,depth_m,stress_pa,force_n,t_ac,p_sigma,r_delta,r_eff,r_v,xi,pain_class,
 //! thermal_class,saturated`, then per joint i (1-based) `q_i,qd_i,kd_i,tauff_i,tau_i`, then,
-//! for a whole-arm skin (`robot.patches`), `pain_class.<patch>` per patch in the map's order
-//! (the first columns keep their meaning: `pain_class` is the robot's class).
+//! for a whole-arm skin (`robot.patches`), per patch in the map's (name) order
+//! `depth_m.<patch>,force_n.<patch>,stress_pa.<patch>,pain_class.<patch>` ([`PATCH_COLUMNS`];
+//! [`super::PatchReading`]). With patches the leading `depth_m`, `stress_pa` and `force_n`
+//! are the first patch's (so a one-patch skin writes what the fingertip form writes),
+//! `pain_class` is the robot's class, and `p_sigma`…`xi` are the spiking state of the
+//! skin's loudest contact.
 //! Floats are written in Rust's shortest round-trip form, so a value read back is the same
 //! f64 bit for bit. The file is written as `PATH.partial` and renamed to `PATH` when the run
 //! completes; a run that ends early leaves `PATH.incomplete` instead, so a truncated trace
@@ -32,12 +36,15 @@ pub const COLUMNS: [&str; 13] = [
     "saturated",
 ];
 
+/// The columns of each skin patch, suffixed `.<patch>`.
+pub const PATCH_COLUMNS: [&str; 4] = ["depth_m", "force_n", "stress_pa", "pain_class"];
+
 /// Streaming CSV recorder.
 #[derive(Debug)]
 pub struct CsvRecorder {
     out: Option<CsvFile>,
     final_path: PathBuf,
-    /// Per-patch class columns written after the joints.
+    /// Patches whose columns are written after the joints.
     patches: usize,
 }
 
@@ -59,15 +66,15 @@ impl CsvRecorder {
         Self::with_patches(path, prep.n_joints(), &patches)
     }
 
-    /// [`CsvRecorder::create`] with a `pain_class.<patch>` column per patch name.
+    /// [`CsvRecorder::create`] with the [`PATCH_COLUMNS`] of each patch name.
     pub fn with_patches(path: &Path, n_joints: usize, patches: &[&str]) -> std::io::Result<Self> {
         let joints = (1..=n_joints)
             .flat_map(|i| ["q", "qd", "kd", "tauff", "tau"].map(|c| format!("{c}_{i}")));
-        let header = COLUMNS
-            .iter()
-            .map(|c| (*c).to_owned())
-            .chain(joints)
-            .chain(patches.iter().map(|p| format!("pain_class.{p}")));
+        let header = COLUMNS.iter().map(|c| (*c).to_owned()).chain(joints).chain(
+            patches
+                .iter()
+                .flat_map(|p| PATCH_COLUMNS.map(|c| format!("{c}.{p}"))),
+        );
         Ok(Self {
             out: Some(CsvFile::create(path, header)?),
             final_path: path.to_path_buf(),
@@ -110,6 +117,8 @@ impl Recorder for CsvRecorder {
             out.floats(&[r.q[i], r.q_d[i], r.k_d[i], r.tau_ff[i], r.tau[i]])?;
         }
         for i in 0..self.patches {
+            let p = r.patches.get(i).copied().unwrap_or_default();
+            out.floats(&[p.depth_m, p.force_n, p.stress_pa])?;
             let class = r.patch_classes.get(i).map_or(1, |c| c.as_number());
             out.ints(&[class.into()])?;
         }

@@ -18,15 +18,17 @@ pub struct StepRecord<'a> {
     pub step: u64,
     /// Simulated time t = k·T_s, seconds.
     pub t_s: f64,
-    /// Aggregated penetration depth of the tissue contact, metres (0 when no contact).
+    /// Aggregated penetration depth of the tissue contact, metres (0 when no contact). With
+    /// `robot.patches`: the first patch's ([`StepRecord::patches`]`[0]`).
     pub depth_m: f64,
-    /// Contact normal force on the tissue, newtons.
+    /// Contact normal force on the tissue, newtons (the first patch's with `robot.patches`).
     pub force_n: f64,
-    /// Contact stress (mean Hertz pressure), pascals.
+    /// Contact stress (mean Hertz pressure), pascals (the first patch's with `robot.patches`).
     pub stress_pa: f64,
     /// BioTac-like thermal signal T_AC, counts.
     pub t_ac: f64,
-    /// Spiking state (Eq. (14)) and its parts.
+    /// Spiking state (Eq. (14)) and its parts; with `robot.patches`, those of the skin
+    /// contact with the largest p(σ) (then ξ, then r).
     pub p_sigma: f64,
     pub r_delta: f64,
     pub r_eff: f64,
@@ -37,6 +39,13 @@ pub struct StepRecord<'a> {
     /// Class of each tissue patch of `robot.patches` (in its map order); empty for the one
     /// fingertip of `robot.tissue_geoms`.
     pub patch_classes: &'a [PainClass],
+    /// Depth, force and stress of each tissue patch of `robot.patches` (in its map order);
+    /// empty for the one fingertip of `robot.tissue_geoms`.
+    pub patches: &'a [PatchReading],
+    /// Each contact the skin felt this step (one per patch and touching body, deepest
+    /// first); empty for the one fingertip of `robot.tissue_geoms` (see
+    /// [`StepRecord::contact`]).
+    pub skin_contacts: &'a [SkinContactViz],
     /// Thermal pain class (normal, hot; 1..=2 in the CSV).
     pub thermal_class: ThermalClass,
     /// Joint positions q, rad (or m for the 1-DoF rig).
@@ -63,6 +72,41 @@ pub struct StepRecord<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactViz {
     pub point_in_world: [f64; 3],
+    pub force_in_world: [f64; 3],
+}
+
+/// One tissue patch's contact quantities in one step, after `mj_step2`.
+///
+/// A patch with several contacts (several touching bodies) reports the deepest one's depth,
+/// the sum of their normal forces, and the largest of their Hertz stresses (each contact's
+/// own force over its own contact area, with the patch's E*): the most damaging stress on
+/// the patch, not the mean over contacts that are apart.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PatchReading {
+    /// Penetration depth of the patch's deepest contact, m (0 when untouched).
+    pub depth_m: f64,
+    /// Normal force of all the patch's contacts, N.
+    pub force_n: f64,
+    /// Largest mean Hertz pressure among the patch's contacts, Pa.
+    pub stress_pa: f64,
+}
+
+/// One skin contact for drawing: where it is, which patch feels it, how hard.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SkinContactViz {
+    /// Patch id (`robot.patches` map order).
+    pub patch: usize,
+    /// MuJoCo body id of the touching object.
+    pub object_body: usize,
+    /// Penetration depth, m.
+    pub depth_m: f64,
+    /// Normal force of the contact (all its MuJoCo points), N.
+    pub force_n: f64,
+    /// Mean Hertz pressure of that force (the pair's R, the patch's E*), Pa.
+    pub stress_pa: f64,
+    /// Contact point (the deepest MuJoCo point), world frame, m.
+    pub point_in_world: [f64; 3],
+    /// Force on the robot, world frame, N: `force_n` along the contact normal u_c.
     pub force_in_world: [f64; 3],
 }
 

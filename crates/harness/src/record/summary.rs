@@ -76,6 +76,8 @@ pub struct PatchSummary {
     pub time_in_class_s: [f64; 4],
     /// The highest class the patch reached (its number in the JSON).
     pub peak_class: PainClass,
+    /// The patch's peak depth, force and stress ([`super::PatchReading`]).
+    pub peak: Peak,
     #[serde(skip)]
     last: PainClass,
     #[serde(skip)]
@@ -92,6 +94,8 @@ pub struct Summary {
     pub complete: bool,
     pub status: Status,
     pub transitions: Vec<Transition>,
+    /// Peak depth, force and stress of the tissue; with `robot.patches`, of the whole skin
+    /// (each the largest of the patches' peaks in `patches`).
     pub peak: Peak,
     /// Steps in which at least one joint torque was saturated.
     pub saturated_steps: u64,
@@ -140,6 +144,7 @@ impl SummaryRecorder {
                         transitions: Vec::with_capacity(256),
                         time_in_class_s: [0.0; 4],
                         peak_class: PainClass::I,
+                        peak: Peak::default(),
                         last: PainClass::I,
                         steps_in_class: [0; 4],
                     })
@@ -162,9 +167,18 @@ impl SummaryRecorder {
 impl Recorder for SummaryRecorder {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         let s = &mut self.summary;
-        s.peak.depth_m = s.peak.depth_m.max(r.depth_m);
-        s.peak.force_n = s.peak.force_n.max(r.force_n);
-        s.peak.stress_pa = s.peak.stress_pa.max(r.stress_pa);
+        // With patches the record's leading values are the first patch's; the run's peak is
+        // the whole skin's.
+        let readings = r
+            .patches
+            .iter()
+            .map(|p| (p.depth_m, p.force_n, p.stress_pa));
+        let leading = std::iter::once((r.depth_m, r.force_n, r.stress_pa));
+        for (depth_m, force_n, stress_pa) in leading.chain(readings) {
+            s.peak.depth_m = s.peak.depth_m.max(depth_m);
+            s.peak.force_n = s.peak.force_n.max(force_n);
+            s.peak.stress_pa = s.peak.stress_pa.max(stress_pa);
+        }
         if r.saturated > 0 {
             s.saturated_steps += 1;
         }
@@ -172,6 +186,11 @@ impl Recorder for SummaryRecorder {
         s.final_pain_class = r.pain_class;
         s.final_thermal_class = r.thermal_class;
         let dt = s.timestep_s;
+        for (p, reading) in s.patches.iter_mut().zip(r.patches) {
+            p.peak.depth_m = p.peak.depth_m.max(reading.depth_m);
+            p.peak.force_n = p.peak.force_n.max(reading.force_n);
+            p.peak.stress_pa = p.peak.stress_pa.max(reading.stress_pa);
+        }
         for (p, &class) in s.patches.iter_mut().zip(r.patch_classes) {
             if class != p.last {
                 p.transitions.push(Transition {

@@ -152,7 +152,7 @@ pub struct Simulation {
     controller: Box<dyn Controller>,
     sensor: TissueSensor,
     state: LoopState,
-    /// Effective tissue/object modulus E* for the Hertz stress, Pa.
+    /// Effective tissue/object modulus E* for the fingertip's Hertz stress, Pa.
     e_star: f64,
     /// The controller and loop state at step 0, for [`Simulation::reset`] (MuJoCo's state
     /// at step 0 is the keyframe's: no second `mjData` is kept).
@@ -260,6 +260,7 @@ impl Simulation {
             TissueSensor::with_patches(
                 &prep.model,
                 &patches,
+                &sc.arns,
                 prep.dof_adr.clone(),
                 sc.robot.default_object_radius_m,
                 &prep.origin_name,
@@ -293,6 +294,12 @@ impl Simulation {
             n_contacts: 0,
             measured: (0.0, 0.0),
             force_in_world: [0.0; 3],
+            patch_readings: vec![crate::record::PatchReading::default(); sc.robot.patches.len()],
+            skin_contacts: vec![
+                crate::record::SkinContactViz::default();
+                sc.robot.patches.values().map(|p| p.max_contacts).sum()
+            ],
+            n_skin: 0,
             divergence_counts: DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w)),
             ended: None,
         };
@@ -345,7 +352,12 @@ impl Simulation {
         if self.prep.scenario.robot.patches.is_empty() {
             st.fill_contacts(&self.sensor, dt);
         } else {
-            st.n_contacts = self.sensor.sample_patches(&self.data, &mut st.contacts);
+            st.n_contacts = self.sensor.sample_patches(
+                &self.data,
+                &mut st.contacts,
+                &st.skin_contacts[..st.n_skin],
+                dt,
+            );
         }
         let input = ControllerInput {
             t_s: t,
@@ -372,9 +384,14 @@ impl Simulation {
         if let Err(e) = self.data.step2() {
             return Err(fail(st, e));
         }
-        let (force_n, stress_pa, force_w) = self.sensor.forces(&self.data, &st.sample, self.e_star);
-        st.measured = (force_n, stress_pa);
-        st.force_in_world = force_w;
+        if self.prep.scenario.robot.patches.is_empty() {
+            let (force_n, stress_pa, force_w) =
+                self.sensor.forces(&self.data, &st.sample, self.e_star);
+            st.measured = (force_n, stress_pa);
+            st.force_in_world = force_w;
+        } else {
+            st.measure_skin(&self.sensor, &self.data);
+        }
         st.events
             .after_step(k, t, &mut st.fired, st.sample.in_contact, out);
         st.check_divergence(&self.data, k, t, tau_finite);

@@ -9,7 +9,7 @@ use super::events::EventTracker;
 use super::{SimError, Status};
 use crate::controller::{ContactStimulus, Output};
 use crate::prepare::Prepared;
-use crate::record::{ContactViz, EventKind, StepRecord};
+use crate::record::{ContactViz, EventKind, PatchReading, SkinContactViz, StepRecord};
 use crate::script::{Fired, Script};
 use crate::sense::{ContactSample, TissueSensor};
 use crate::thermal::ThermalSensor;
@@ -50,6 +50,11 @@ pub(super) struct LoopState {
     /// Normal force (N) and stress (Pa) measured at the end of the previous step.
     pub(super) measured: (f64, f64),
     pub(super) force_in_world: [f64; 3],
+    /// With `robot.patches`: each patch's reading and each felt contact's measurement after
+    /// this step's `mj_step2` (the first `n_skin`; the next step's previous contacts).
+    pub(super) patch_readings: Vec<PatchReading>,
+    pub(super) skin_contacts: Vec<SkinContactViz>,
+    pub(super) n_skin: usize,
     pub(super) t_ac: f64,
     pub(super) events: EventTracker,
     pub(super) divergence_counts: [i32; 4],
@@ -96,11 +101,33 @@ impl LoopState {
         c.depth_rate_m_per_s = (s.depth_m - prev_depth) / dt;
         (c.force_n, c.stress_pa) = self.measured;
         c.object_radius_m = s.object_radius_m;
+        c.hertz_radius_m = s.hertz_radius_m;
         c.point_in_world = s.point_in_world;
         c.normal = s.u_c;
         c.jacobian.copy_from(&sensor.jacobian);
         c.object_body = s.object_body;
         self.n_contacts = 1;
+    }
+
+    /// After `mj_step2` with `robot.patches`: each contact's and patch's force and stress.
+    /// The record's leading depth, force and stress, and its contact, are the first patch's.
+    pub(super) fn measure_skin(&mut self, sensor: &TissueSensor, data: &Data) {
+        let n = self.n_contacts;
+        if self.skin_contacts.len() < n {
+            // More (patch, body) pairs than the pools hold: only in such a step.
+            self.skin_contacts.resize(n, SkinContactViz::default());
+        }
+        sensor.patch_forces(
+            data,
+            &self.contacts[..n],
+            &mut self.skin_contacts[..n],
+            &mut self.patch_readings,
+        );
+        self.n_skin = n;
+        let first = self.patch_readings.first().copied().unwrap_or_default();
+        self.measured = (first.force_n, first.stress_pa);
+        let deepest = self.skin_contacts[..n].iter().find(|c| c.patch == 0);
+        self.force_in_world = deepest.map_or([0.0; 3], |c| c.force_in_world);
     }
 
     /// Divergence: a MuJoCo warning that means the simulated state or the commanded law is
@@ -139,10 +166,31 @@ impl LoopState {
     ) -> StepRecord<'a> {
         let s = &out.spikes;
         let (force_n, stress_pa) = self.measured;
+        let skin = !self.patch_readings.is_empty();
+        let skin_contacts = &self.skin_contacts[..self.n_skin];
+        let contact = if skin {
+            // The first patch's deepest contact (the list is deepest first).
+            skin_contacts
+                .iter()
+                .find(|c| c.patch == 0)
+                .map(|c| ContactViz {
+                    point_in_world: c.point_in_world,
+                    force_in_world: c.force_in_world,
+                })
+        } else {
+            self.sample.in_contact.then_some(ContactViz {
+                point_in_world: self.sample.point_in_world,
+                force_in_world: self.force_in_world,
+            })
+        };
         StepRecord {
             step: k,
             t_s: t,
-            depth_m: self.sample.depth_m,
+            depth_m: if skin {
+                self.patch_readings[0].depth_m
+            } else {
+                self.sample.depth_m
+            },
             force_n,
             stress_pa,
             t_ac: self.t_ac,
@@ -153,6 +201,8 @@ impl LoopState {
             xi: s[SpikeChannel::Xi],
             pain_class: out.pain,
             patch_classes: &out.patch_classes,
+            patches: &self.patch_readings,
+            skin_contacts,
             thermal_class: out.thermal,
             q: &self.q,
             q_d: out.q_d.as_slice(),
@@ -160,10 +210,7 @@ impl LoopState {
             tau_ff: out.tau_ff.as_slice(),
             tau: out.tau.as_slice(),
             saturated: out.saturated,
-            contact: self.sample.in_contact.then_some(ContactViz {
-                point_in_world: self.sample.point_in_world,
-                force_in_world: self.force_in_world,
-            }),
+            contact,
             xpos: data.xpos(),
             xquat: data.xquat(),
         }
