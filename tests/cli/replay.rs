@@ -657,6 +657,199 @@ fn replaying_finger_press_reproduces_the_runs_spike_columns_bit_for_bit() {
     );
 }
 
+/// A skin scenario's run, step by step: per patch its stimulus (δ and r_c of its deepest
+/// contact, r_c kept after a contact ends) and class, and the record's spike columns.
+struct SkinRun {
+    patches: Vec<String>,
+    t: Vec<f64>,
+    depth: Vec<Vec<f64>>,
+    radius: Vec<Vec<f64>>,
+    class: Vec<Vec<u8>>,
+    robot: Vec<u8>,
+    spikes: Vec<[f64; 5]>,
+}
+
+fn run_skin(name: &str) -> SkinRun {
+    let prep =
+        Prepared::new(&common::CATALOG, common::load(name)).unwrap_or_else(|e| panic!("{e}"));
+    let patches: Vec<String> = prep.scenario.robot.patches.keys().cloned().collect();
+    let n = patches.len();
+    let mut sim = harness::Simulation::new(&prep).unwrap_or_else(|e| panic!("{e}"));
+    let mut run = SkinRun {
+        patches,
+        t: Vec::new(),
+        depth: vec![Vec::new(); n],
+        radius: vec![Vec::new(); n],
+        class: vec![Vec::new(); n],
+        robot: Vec::new(),
+        spikes: Vec::new(),
+    };
+    let mut radius = vec![prep.scenario.robot.default_object_radius_m; n];
+    for _ in 0..prep.scenario.steps() {
+        let (t, classes, robot, spikes) = {
+            let r = sim.step().unwrap_or_else(|e| panic!("{e}")).record;
+            let classes: Vec<u8> = r.patch_classes.iter().map(|c| c.as_number()).collect();
+            (
+                r.t_s,
+                classes,
+                r.pain_class.as_number(),
+                [r.r_delta, r.r_eff, r.r_v, r.p_sigma, r.xi],
+            )
+        };
+        let mut depth = vec![0.0; n];
+        for c in sim.contacts() {
+            if c.depth_m > depth[c.patch] {
+                depth[c.patch] = c.depth_m;
+                radius[c.patch] = c.object_radius_m;
+            }
+        }
+        run.t.push(t);
+        for p in 0..n {
+            run.depth[p].push(depth[p]);
+            run.radius[p].push(radius[p]);
+            run.class[p].push(classes[p]);
+        }
+        run.robot.push(robot);
+        run.spikes.push(spikes);
+    }
+    run
+}
+
+/// The stimulus CSV of a skin run: t, then depth_m.<p>, radius_m.<p> of the patches `with`.
+fn skin_stimulus(run: &SkinRun, with: &[usize]) -> String {
+    let mut text = String::from("t");
+    for &p in with {
+        text += &format!(",depth_m.{0},radius_m.{0}", run.patches[p]);
+    }
+    text.push('\n');
+    for k in 0..run.t.len() {
+        text += &format!("{:?}", run.t[k]);
+        for &p in with {
+            text += &format!(",{:?},{:?}", run.depth[p][k], run.radius[p][k]);
+        }
+        text.push('\n');
+    }
+    text
+}
+
+#[test]
+fn replaying_a_skin_run_per_patch_reproduces_each_patchs_class_bit_for_bit() {
+    let dir_guard = common::scratch("replay-skin");
+    let dir = dir_guard.path().to_path_buf();
+    // two-contacts: the fingertip and the forearm pad are touched, the upper arm is not.
+    let run = run_skin("two-contacts");
+    let all: Vec<usize> = (0..run.patches.len()).collect();
+    let stim = dir.join("stimulus.csv");
+    std::fs::write(&stim, skin_stimulus(&run, &all)).expect("write");
+    let out = dir.join("replay.csv");
+    let o = arns(&[
+        "replay",
+        s(&stim),
+        "--out",
+        s(&out),
+        "--scenario",
+        "two-contacts",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = common::read_csv(&out);
+    assert_eq!(rows.len(), run.t.len());
+    for (p, name) in run.patches.iter().enumerate() {
+        let (cd, cc) = (
+            col(&h, &format!("depth_m.{name}")),
+            col(&h, &format!("pain_class.{name}")),
+        );
+        let mut rose = false;
+        for (k, row) in rows.iter().enumerate() {
+            assert_eq!(row[cd].parse::<f64>().expect("depth"), run.depth[p][k]);
+            let class: u8 = row[cc].parse().expect("class");
+            assert_eq!(class, run.class[p][k], "patch {name} at t = {}", run.t[k]);
+            rose |= class > 1;
+        }
+        assert_eq!(rose, name != "upperarm", "patch {name} felt pain");
+    }
+    // The robot class: rises with the run's, never above it (no controller to wait for).
+    let cr = col(&h, "pain_class");
+    for (k, row) in rows.iter().enumerate() {
+        let class: u8 = row[cr].parse().expect("class");
+        assert!(
+            class <= run.robot[k],
+            "robot class {class} above the run's at t = {}",
+            run.t[k]
+        );
+    }
+    // The leading depth is the first patch's (fingertip).
+    assert_eq!(run.patches[0], "fingertip");
+    let cd = col(&h, "depth_m");
+    assert!(rows
+        .iter()
+        .zip(&run.depth[0])
+        .all(|(r, d)| r[cd].parse::<f64>().ok() == Some(*d)));
+}
+
+#[test]
+fn replaying_forearm_bump_reproduces_the_forearm_spikes_and_reports_idle_patches() {
+    let dir_guard = common::scratch("replay-skin-spikes");
+    let dir = dir_guard.path().to_path_buf();
+    let run = run_skin("forearm-bump");
+    let forearm = run
+        .patches
+        .iter()
+        .position(|p| p == "forearm")
+        .expect("forearm");
+    // Only the forearm's columns: the other patches feel nothing, and the CLI says so.
+    let stim = dir.join("stimulus.csv");
+    std::fs::write(&stim, skin_stimulus(&run, &[forearm])).expect("write");
+    let out = dir.join("replay.csv");
+    let o = arns(&[
+        "replay",
+        s(&stim),
+        "--out",
+        s(&out),
+        "--scenario",
+        "forearm-bump",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        common::stdout(&o).contains("no depth column for patch(es) fingertip, upperarm"),
+        "{}",
+        common::stdout(&o)
+    );
+    let (h, rows) = common::read_csv(&out);
+    // The run's spike columns are its loudest contact's: the forearm's, the only one touched.
+    for (i, c) in ["r_delta", "r_eff", "r_v", "p_sigma", "xi"]
+        .iter()
+        .enumerate()
+    {
+        let j = col(&h, &format!("{c}.forearm"));
+        let diff = rows
+            .iter()
+            .zip(&run.spikes)
+            .position(|(r, sp)| r[j].parse::<f64>().expect("number") != sp[i]);
+        assert!(diff.is_none(), "{c}.forearm differs first at row {diff:?}");
+    }
+    // Bad input: a misspelt patch column names the accepted ones; exit 2, no output.
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t,depth_m.forarm\n0,0\n0.001,0\n").expect("write");
+    let out2 = dir.join("bad-out.csv");
+    let o = arns(&[
+        "replay",
+        s(&bad),
+        "--out",
+        s(&out2),
+        "--scenario",
+        "forearm-bump",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("line 1")
+            && err.contains("unknown column `depth_m.forarm`")
+            && err.contains("depth_m.forearm"),
+        "{err}"
+    );
+    assert!(!out2.exists() && !dir.join("bad-out.csv.partial").exists());
+}
+
 // ---------------------------------------------------------------- CLI contract
 
 const GOOD: &str = "t,depth_m,radius_m,t_ac\n0.0,0.0,0.1,1700\n0.001,0.0001,0.1,1700\n0.002,0.0002,0.1,1700\n0.003,0.0001,0.1,1700\n";

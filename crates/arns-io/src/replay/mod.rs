@@ -51,6 +51,7 @@ use crate::csv_file::CsvFile;
 
 mod check;
 mod reader;
+pub mod skin;
 
 pub use check::{check_depth, check_finite, check_radius, TimeCheck};
 pub use reader::StimulusReader;
@@ -191,8 +192,29 @@ pub struct Row {
 }
 
 impl Row {
-    /// Appends the row in the output format ([`OUTPUT_HEADER`]'s columns).
+    /// The row of a perception's output `o` for the sample (`t_s`, `depth_m`).
+    pub fn from_output(t_s: f64, depth_m: f64, o: &arns_core::PerceptionOutput) -> Self {
+        Row {
+            t_s,
+            depth_m,
+            r_delta: o.spikes[Channel::R],
+            r_eff: o.r_eff,
+            r_v: o.spikes[Channel::Rv],
+            p_sigma: o.spikes[Channel::P],
+            xi: o.spikes[Channel::Xi],
+            pain_class: o.pain,
+            thermal_class: o.thermal,
+        }
+    }
+
+    /// Appends the row in the output format ([`OUTPUT_HEADER`]'s columns) and ends it.
     pub fn write_csv(&self, out: &mut CsvFile) -> std::io::Result<()> {
+        self.write_fields(out)?;
+        out.end_row()
+    }
+
+    /// Appends [`OUTPUT_HEADER`]'s fields without ending the row.
+    pub fn write_fields(&self, out: &mut CsvFile) -> std::io::Result<()> {
         out.floats(&[
             self.t_s,
             self.depth_m,
@@ -203,8 +225,7 @@ impl Row {
             self.xi,
         ])?;
         let classes = [self.pain_class.as_number(), self.thermal_class.as_number()];
-        out.ints(&classes.map(u64::from))?;
-        out.end_row()
+        out.ints(&classes.map(u64::from))
     }
 }
 
@@ -306,17 +327,7 @@ impl Replayer {
         if o.fault.is_some() {
             return None;
         }
-        Some(Row {
-            t_s: s.t_s,
-            depth_m: s.depth_m,
-            r_delta: o.spikes[Channel::R],
-            r_eff: o.r_eff,
-            r_v: o.spikes[Channel::Rv],
-            p_sigma: o.spikes[Channel::P],
-            xi: o.spikes[Channel::Xi],
-            pain_class: o.pain,
-            thermal_class: o.thermal,
-        })
+        Some(Row::from_output(s.t_s, s.depth_m, &o))
     }
 }
 
@@ -499,12 +510,24 @@ pub fn write_rows(output: &Path, rows: &[Row]) -> Result<(), ReplayError> {
 
 /// Validates a stimulus file completely without replaying it (`arns replay --dt-check`).
 pub fn check_file(input: &Path) -> Result<Stats, ReplayError> {
-    let mut reader = StimulusReader::open(input)?;
+    check_reader(StimulusReader::open(input)?, 1)
+}
+
+/// [`check_file`] for a stimulus of several patches ([`StimulusReader::with_patches`]).
+pub fn check_file_patches(input: &Path, patches: &[&str]) -> Result<Stats, ReplayError> {
+    check_reader(StimulusReader::open_patches(input, patches)?, patches.len())
+}
+
+fn check_reader<R: std::io::Read>(
+    mut reader: StimulusReader<R>,
+    patches: usize,
+) -> Result<Stats, ReplayError> {
+    let (mut depth, mut radius) = (vec![0.0; patches], vec![0.0; patches]);
     let mut first = None;
     let mut last = None;
-    while let Some(s) = reader.next_sample()? {
-        first.get_or_insert(s.t_s);
-        last = Some(s.t_s);
+    while let Some((t, _)) = reader.next_row(&mut depth, &mut radius)? {
+        first.get_or_insert(t);
+        last = Some(t);
     }
     match (first, last, reader.dt_s()) {
         (Some(a), Some(b), Some(dt)) if reader.rows() >= 2 => Ok(Stats {

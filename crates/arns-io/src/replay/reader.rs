@@ -12,15 +12,111 @@ use std::path::Path;
 use super::check::{check_depth, check_radius, TimeCheck};
 use super::{ReplayError, Sample, DEFAULT_RADIUS_M, DEFAULT_T_AC_COUNTS, INPUT_COLUMNS};
 
-/// Column positions of the input.
+/// Column positions of the input: `t`, `t_ac`, and per patch its depth and radius (the
+/// unsuffixed `depth_m`, `radius_m` for the one patch of [`StimulusReader::new`],
+/// `depth_m.<patch>`, `radius_m.<patch>` for [`StimulusReader::with_patches`]).
 #[derive(Debug, Clone)]
 struct Layout {
     fields: usize,
     names: Vec<String>,
     t: usize,
-    depth: usize,
-    radius: Option<usize>,
+    depth: Vec<Option<usize>>,
+    radius: Vec<Option<usize>>,
     t_ac: Option<usize>,
+    /// Per patch: its depth and radius column names.
+    patch_columns: Vec<[String; 2]>,
+}
+
+impl Layout {
+    /// The columns of `header` for `patches` (`None`: the one unsuffixed patch).
+    fn new(names: Vec<String>, patches: Option<&[&str]>) -> Result<Self, String> {
+        let header = names.join(",");
+        let patch_columns: Vec<[String; 2]> = match patches {
+            None => vec![[INPUT_COLUMNS[1].to_owned(), INPUT_COLUMNS[2].to_owned()]],
+            Some(ps) => ps
+                .iter()
+                .map(|p| [format!("depth_m.{p}"), format!("radius_m.{p}")])
+                .collect(),
+        };
+        let expected = || {
+            let mut all = vec!["t".to_owned()];
+            all.extend(patch_columns.iter().flat_map(|c| c.iter().cloned()));
+            all.push("t_ac".to_owned());
+            all.join(", ")
+        };
+        let mut t = None;
+        let mut t_ac = None;
+        let mut depth = vec![None; patch_columns.len()];
+        let mut radius = vec![None; patch_columns.len()];
+        for (i, name) in names.iter().enumerate() {
+            let slot = match name.as_str() {
+                "t" => &mut t,
+                "t_ac" => &mut t_ac,
+                _ => {
+                    let found = patch_columns
+                        .iter()
+                        .enumerate()
+                        .find_map(|(p, c)| c.iter().position(|c| c == name).map(|k| (p, k)));
+                    match found {
+                        Some((p, 0)) => &mut depth[p],
+                        Some((p, _)) => &mut radius[p],
+                        None => {
+                            return Err(format!(
+                                "unknown column `{name}` (column {}): expected only {}",
+                                i + 1,
+                                expected()
+                            ))
+                        }
+                    }
+                }
+            };
+            if let Some(first) = *slot {
+                return Err(format!(
+                    "column `{name}` appears twice (columns {} and {})",
+                    first + 1,
+                    i + 1
+                ));
+            }
+            *slot = Some(i);
+        }
+        let required = if patches.is_none() {
+            "t and depth_m are required".to_owned()
+        } else {
+            "t and at least one depth_m.<patch> are required".to_owned()
+        };
+        let Some(t) = t else {
+            return Err(format!(
+                "missing column `t` in the header `{header}`: {required}"
+            ));
+        };
+        if depth.iter().all(Option::is_none) {
+            let which = patch_columns
+                .iter()
+                .map(|c| format!("`{}`", c[0]))
+                .collect::<Vec<_>>()
+                .join(" or ");
+            return Err(format!(
+                "missing column {which} in the header `{header}`: {required}"
+            ));
+        }
+        for (p, c) in patch_columns.iter().enumerate() {
+            if radius[p].is_some() && depth[p].is_none() {
+                return Err(format!(
+                    "column `{}` without `{}`: a radius needs its depth column",
+                    c[1], c[0]
+                ));
+            }
+        }
+        Ok(Layout {
+            fields: names.len(),
+            names,
+            t,
+            depth,
+            radius,
+            t_ac,
+            patch_columns,
+        })
+    }
 }
 
 /// Streaming stimulus reader: validates every row (values, monotone and uniform t).
@@ -42,18 +138,39 @@ pub struct StimulusReader<R> {
 impl StimulusReader<File> {
     /// Opens a stimulus file and reads its header.
     pub fn open(path: &Path) -> Result<Self, ReplayError> {
+        Self::open_with(path, None)
+    }
+
+    /// Opens a stimulus file of several patches ([`StimulusReader::with_patches`]).
+    pub fn open_patches(path: &Path, patches: &[&str]) -> Result<Self, ReplayError> {
+        Self::open_with(path, Some(patches))
+    }
+
+    fn open_with(path: &Path, patches: Option<&[&str]>) -> Result<Self, ReplayError> {
         let file = path.display().to_string();
         let f = File::open(path).map_err(|source| ReplayError::Read {
             file: file.clone(),
             source,
         })?;
-        Self::new(f, &file)
+        Self::build(f, &file, patches)
     }
 }
 
 impl<R: Read> StimulusReader<R> {
     /// Reads the header from `input` (`file` names it in messages).
     pub fn new(input: R, file: &str) -> Result<Self, ReplayError> {
+        Self::build(input, file, None)
+    }
+
+    /// Reads the header of a stimulus for several tissue patches (`patches`, by name):
+    /// columns `t`, `t_ac` and per patch `depth_m.<patch>` and `radius_m.<patch>`. A patch
+    /// without a depth column feels nothing (δ = 0); at least one depth column is needed.
+    /// Read the rows with [`StimulusReader::next_row`].
+    pub fn with_patches(input: R, file: &str, patches: &[&str]) -> Result<Self, ReplayError> {
+        Self::build(input, file, Some(patches))
+    }
+
+    fn build(input: R, file: &str, patches: Option<&[&str]>) -> Result<Self, ReplayError> {
         let mut input = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -75,41 +192,8 @@ impl<R: Read> StimulusReader<R> {
                     .into(),
             ));
         }
-        let header = record.iter().collect::<Vec<_>>().join(",");
         let names: Vec<String> = record.iter().map(str::to_owned).collect();
-        let mut pos: [Option<usize>; 4] = [None; 4];
-        for (i, name) in names.iter().enumerate() {
-            let Some(c) = INPUT_COLUMNS.iter().position(|c| c == name) else {
-                return Err(line_err(format!(
-                    "unknown column `{name}` (column {}): expected only t, depth_m, radius_m, t_ac",
-                    i + 1
-                )));
-            };
-            if let Some(first) = pos[c] {
-                return Err(line_err(format!(
-                    "column `{name}` appears twice (columns {} and {})",
-                    first + 1,
-                    i + 1
-                )));
-            }
-            pos[c] = Some(i);
-        }
-        let need = |c: usize| {
-            pos[c].ok_or_else(|| {
-                line_err(format!(
-                    "missing column `{}` in the header `{header}`: t and depth_m are required",
-                    INPUT_COLUMNS[c]
-                ))
-            })
-        };
-        let layout = Layout {
-            fields: names.len(),
-            t: need(0)?,
-            depth: need(1)?,
-            radius: pos[2],
-            t_ac: pos[3],
-            names,
-        };
+        let layout = Layout::new(names, patches).map_err(line_err)?;
         let next_line = input.position().line();
         Ok(Self {
             input,
@@ -154,8 +238,33 @@ impl<R: Read> StimulusReader<R> {
         }
     }
 
-    /// The next validated sample, `Ok(None)` at the end of the file.
+    /// The next validated sample, `Ok(None)` at the end of the file (the one patch of
+    /// [`StimulusReader::new`]; the first patch of [`StimulusReader::with_patches`]).
     pub fn next_sample(&mut self) -> Result<Option<Sample>, ReplayError> {
+        let (mut depth, mut radius) = ([0.0], [0.0]);
+        Ok(self
+            .next_row(&mut depth, &mut radius)?
+            .map(|(t_s, t_ac_counts)| Sample {
+                t_s,
+                depth_m: depth[0],
+                radius_m: radius[0],
+                t_ac_counts,
+            }))
+    }
+
+    /// The patches that have a depth column (in the order given to the reader).
+    pub fn has_depth(&self) -> Vec<bool> {
+        self.layout.depth.iter().map(Option::is_some).collect()
+    }
+
+    /// The next validated row: each patch's depth and radius into `depth_m[i]`,
+    /// `radius_m[i]` (0 m and [`DEFAULT_RADIUS_M`] without its columns; as many patches as
+    /// the slices hold), and returns (t, T_AC); `Ok(None)` at the end of the file.
+    pub fn next_row(
+        &mut self,
+        depth_m: &mut [f64],
+        radius_m: &mut [f64],
+    ) -> Result<Option<(f64, f64)>, ReplayError> {
         loop {
             if self.done {
                 return Ok(None);
@@ -193,94 +302,96 @@ impl<R: Read> StimulusReader<R> {
                     ),
                 });
             }
-            return self.parse_row().map(Some);
+            return self.parse_row(depth_m, radius_m).map(Some);
         }
     }
 
-    /// The row's cells in input-column order (t, depth_m, radius_m, t_ac), or an error naming
-    /// the missing or extra column.
-    fn cells(&self) -> Result<[&str; 4], ReplayError> {
+    /// An error naming the missing or extra column when the row's field count is wrong.
+    fn check_fields(&self) -> Result<(), ReplayError> {
         let l = &self.layout;
         let count = self.record.len();
-        if count != l.fields {
-            let message = if count < l.fields {
-                format!(
-                    "{count} fields, expected {} ({}): column `{}` missing",
-                    l.fields,
-                    l.names.join(","),
-                    l.names[count]
-                )
-            } else {
-                format!(
-                    "{count} fields, expected {} ({}): extra field {} = `{}` after the last column `{}`",
-                    l.fields,
-                    l.names.join(","),
-                    l.fields + 1,
-                    self.record.get(l.fields).unwrap_or(""),
-                    l.names[l.fields - 1]
-                )
-            };
-            return Err(ReplayError::Line {
-                file: self.file.clone(),
-                line: self.line,
-                message,
-            });
+        if count == l.fields {
+            return Ok(());
         }
-        let mut cells: [&str; 4] = [""; 4];
-        cells[0] = &self.record[l.t];
-        cells[1] = &self.record[l.depth];
-        if let Some(c) = l.radius {
-            cells[2] = &self.record[c];
-        }
-        if let Some(c) = l.t_ac {
-            cells[3] = &self.record[c];
-        }
-        Ok(cells)
+        let message = if count < l.fields {
+            format!(
+                "{count} fields, expected {} ({}): column `{}` missing",
+                l.fields,
+                l.names.join(","),
+                l.names[count]
+            )
+        } else {
+            format!(
+                "{count} fields, expected {} ({}): extra field {} = `{}` after the last column `{}`",
+                l.fields,
+                l.names.join(","),
+                l.fields + 1,
+                self.record.get(l.fields).unwrap_or(""),
+                l.names[l.fields - 1]
+            )
+        };
+        Err(ReplayError::Line {
+            file: self.file.clone(),
+            line: self.line,
+            message,
+        })
     }
 
-    fn parse_row(&mut self) -> Result<Sample, ReplayError> {
-        let cells = self.cells()?;
+    /// A finite number from the cell at `pos` (column `name`).
+    fn number(&self, name: &str, pos: usize) -> Result<f64, ReplayError> {
+        let s = &self.record[pos];
+        if s.is_empty() {
+            return Err(self.value_err(name, "empty value, expected a finite number".into()));
+        }
+        let v: f64 = s.parse().map_err(|_| {
+            self.value_err(
+                name,
+                format!("`{s}` is not a number, expected a finite number"),
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(
+                self.value_err(name, format!("{s} is not finite, expected a finite number"))
+            );
+        }
+        Ok(v)
+    }
+
+    /// Checks in the order t, then per patch depth and radius, then t_ac, then the time step.
+    fn parse_row(
+        &mut self,
+        depth_m: &mut [f64],
+        radius_m: &mut [f64],
+    ) -> Result<(f64, f64), ReplayError> {
+        self.check_fields()?;
         let l = &self.layout;
-        let number = |name: &str, s: &str| -> Result<f64, ReplayError> {
-            if s.is_empty() {
-                return Err(self.value_err(name, "empty value, expected a finite number".into()));
-            }
-            let v: f64 = s.parse().map_err(|_| {
-                self.value_err(
-                    name,
-                    format!("`{s}` is not a number, expected a finite number"),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(
-                    self.value_err(name, format!("{s} is not finite, expected a finite number"))
-                );
-            }
-            Ok(v)
-        };
-        let t = number("t", cells[0])?;
-        let depth = number("depth_m", cells[1])?;
-        check_depth(depth).map_err(|m| self.value_err("depth_m", m))?;
-        let radius = match l.radius {
-            Some(_) => {
-                let r = number("radius_m", cells[2])?;
-                check_radius(r).map_err(|m| self.value_err("radius_m", m))?;
-                r
-            }
-            None => DEFAULT_RADIUS_M,
-        };
+        let t = self.number("t", l.t)?;
+        for p in 0..l.depth.len().min(depth_m.len()).min(radius_m.len()) {
+            let [depth_name, radius_name] = &l.patch_columns[p];
+            depth_m[p] = match l.depth[p] {
+                Some(c) => {
+                    let d = self.number(depth_name, c)?;
+                    check_depth(d).map_err(|m| self.value_err(depth_name, m))?;
+                    d
+                }
+                None => 0.0,
+            };
+            radius_m[p] = match l.radius[p] {
+                Some(c) => {
+                    let r = self.number(radius_name, c)?;
+                    check_radius(r).map_err(|m| self.value_err(radius_name, m))?;
+                    r
+                }
+                None => DEFAULT_RADIUS_M,
+            };
+        }
         let t_ac = match l.t_ac {
-            Some(_) => number("t_ac", cells[3])?,
+            Some(c) => self.number("t_ac", c)?,
             None => DEFAULT_T_AC_COUNTS,
         };
         self.times.check(t).map_err(|m| self.value_err("t", m))?;
         self.rows += 1;
-        Ok(Sample {
-            t_s: t,
-            depth_m: depth,
-            radius_m: radius,
-            t_ac_counts: t_ac,
-        })
+        Ok((t, t_ac))
     }
 
     /// The error for a file that ends before the second data row.
