@@ -8,7 +8,7 @@ use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
 
 use harness::catalog::GOLDEN_SUFFIX;
-use harness::golden::{self, Drift, Golden, DEFAULT_TOLERANCE_S};
+use harness::golden::{Golden, LocatedDrift, DEFAULT_TOLERANCE_S};
 use harness::prepare::Prepared;
 use harness::run::{self, RunOptions};
 use harness::scenario::Origin;
@@ -66,7 +66,7 @@ enum Outcome {
     Blessed { path: PathBuf, transitions: usize },
     /// Transitions differ from the golden.
     Drift {
-        drifts: Vec<Drift>,
+        drifts: Vec<LocatedDrift>,
         tolerance_s: f64,
         golden: String,
     },
@@ -186,7 +186,12 @@ fn check_one(arg: &str, args: &Args, signal: &AtomicUsize) -> Outcome {
             .or(existing.as_ref().map(|(g, _)| g.tolerance_s))
             .unwrap_or(DEFAULT_TOLERANCE_S);
         let path = bless_path(&origin, &name);
-        let g = Golden::new(tolerance_s, summary.transitions.clone());
+        let patches = summary
+            .patches
+            .iter()
+            .map(|p| (p.name.clone(), p.transitions.clone()))
+            .collect();
+        let g = Golden::with_patches(tolerance_s, summary.transitions.clone(), patches);
         return match arns_io::atomic::write(&path, g.to_text().as_bytes()) {
             Ok(()) => Outcome::Blessed {
                 path,
@@ -202,7 +207,12 @@ fn check_one(arg: &str, args: &Args, signal: &AtomicUsize) -> Outcome {
         return error(2, "no golden");
     };
     let tolerance_s = args.tolerance.unwrap_or(golden.tolerance_s);
-    let drifts = golden::compare(&golden.transitions, &summary.transitions, tolerance_s);
+    let patches: Vec<(&str, &[harness::record::summary::Transition])> = summary
+        .patches
+        .iter()
+        .map(|p| (p.name.as_str(), p.transitions.as_slice()))
+        .collect();
+    let drifts = golden.compare_run(&summary.transitions, &patches, tolerance_s);
     if drifts.is_empty() {
         Outcome::Pass {
             transitions: summary.transitions.len(),

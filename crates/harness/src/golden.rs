@@ -12,13 +12,26 @@
 //! `format` field and read as version 1, so every existing golden stays valid unchanged. A
 //! later version may add fields; a reader refuses a version newer than [`FORMAT_VERSION`]
 //! with a message naming it, rather than misreading it.
+//!
+//! Version 2 adds `patches`, each tissue patch's own class transitions for a whole-arm skin
+//! (`robot.patches`), so that a change in *where* the robot hurts is caught even when the
+//! robot class does not move:
+//!
+//! ```json
+//! {"format": 2, "tolerance_s": 0.005, "transitions": [ … ],
+//!  "patches": {"forearm": [{"t": 1.113, "channel": "mechanical", "from": 1, "to": 2}]}}
+//! ```
+//!
+//! Goldens of scenarios without patches are written as version 1, as before.
+
+use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
 use crate::record::summary::Transition;
 
 /// The newest golden format this program reads and the one it writes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Tolerance written into new goldens, s: 5 control steps at 1 kHz. The runs are
 /// deterministic on one build; the tolerance absorbs floating-point differences between
@@ -41,6 +54,9 @@ pub struct Golden {
     pub tolerance_s: f64,
     /// The transitions, in time order.
     pub transitions: Vec<Transition>,
+    /// Version 2: each skin patch's transitions, in time order, by patch name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub patches: BTreeMap<String, Vec<Transition>>,
 }
 
 /// A golden file that cannot be read: its name and what is wrong.
@@ -54,13 +70,62 @@ pub struct GoldenError {
 }
 
 impl Golden {
-    /// A golden of the current format.
+    /// A golden of robot transitions only (format 1).
     pub fn new(tolerance_s: f64, transitions: Vec<Transition>) -> Self {
+        Self::with_patches(tolerance_s, transitions, BTreeMap::new())
+    }
+
+    /// A golden with each patch's transitions too (format 2; format 1 without patches).
+    pub fn with_patches(
+        tolerance_s: f64,
+        transitions: Vec<Transition>,
+        patches: BTreeMap<String, Vec<Transition>>,
+    ) -> Self {
         Self {
-            format: FORMAT_VERSION,
+            format: if patches.is_empty() {
+                1
+            } else {
+                FORMAT_VERSION
+            },
             tolerance_s,
             transitions,
+            patches,
         }
+    }
+
+    /// Every difference from a run's robot `transitions` and its `patches` (name,
+    /// transitions), robot first, then by patch name. A patch in only one of the two
+    /// compares against no transitions.
+    pub fn compare_run(
+        &self,
+        transitions: &[Transition],
+        patches: &[(&str, &[Transition])],
+        tolerance_s: f64,
+    ) -> Vec<LocatedDrift> {
+        let mut out: Vec<LocatedDrift> = compare(&self.transitions, transitions, tolerance_s)
+            .into_iter()
+            .map(|drift| LocatedDrift { patch: None, drift })
+            .collect();
+        let mut names: Vec<&str> = self.patches.keys().map(String::as_str).collect();
+        names.extend(patches.iter().map(|(n, _)| *n));
+        names.sort_unstable();
+        names.dedup();
+        for name in names {
+            let want = self.patches.get(name).map_or(&[][..], Vec::as_slice);
+            let got = patches
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(&[][..], |(_, t)| *t);
+            out.extend(
+                compare(want, got, tolerance_s)
+                    .into_iter()
+                    .map(|drift| LocatedDrift {
+                        patch: Some(name.to_owned()),
+                        drift,
+                    }),
+            );
+        }
+        out
     }
 
     /// Parse a golden file's bytes (`origin` names it in errors); checks the format version
@@ -94,6 +159,12 @@ impl Golden {
                 err(format!("at `{path}`: {inner}"))
             }
         })?;
+        if golden.format < 2 && !golden.patches.is_empty() {
+            return Err(err(format!(
+                "at `patches`: per-patch transitions need \"format\": 2 (the file says {})",
+                golden.format
+            )));
+        }
         if !(golden.tolerance_s.is_finite() && golden.tolerance_s >= 0.0) {
             return Err(err(format!(
                 "at `tolerance_s`: {} is not a finite number ≥ 0 (seconds)",
@@ -136,6 +207,25 @@ pub enum Drift {
         /// The run's transition.
         got: Transition,
     },
+}
+
+/// A [`Drift`] of the robot's transitions (`patch` None) or of one patch's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocatedDrift {
+    /// The patch whose transitions drifted; None for the robot class.
+    pub patch: Option<String>,
+    /// The difference.
+    pub drift: Drift,
+}
+
+impl LocatedDrift {
+    /// [`Drift::describe`], prefixed with `patch <name>: ` for a patch's.
+    pub fn describe(&self, tolerance_s: f64) -> String {
+        match &self.patch {
+            Some(p) => format!("patch {p}: {}", self.drift.describe(tolerance_s)),
+            None => self.drift.describe(tolerance_s),
+        }
+    }
 }
 
 fn channel_word(t: &Transition) -> &'static str {
@@ -247,16 +337,62 @@ mod tests {
         let g = Golden::parse(old, "old.json").unwrap();
         assert_eq!(g.format, 1);
         assert_eq!(g.transitions, vec![tr(2.253, PainClass::I, PainClass::II)]);
-        let newer = br#"{"format": 2, "tolerance_s": 0.005, "transitions": [], "patches": []}"#;
+        let newer = br#"{"format": 3, "tolerance_s": 0.005, "transitions": [], "sensors": []}"#;
         let e = Golden::parse(newer, "new.json").unwrap_err().to_string();
-        assert!(e.contains("new.json") && e.contains("version 2"), "{e}");
+        assert!(e.contains("new.json") && e.contains("version 3"), "{e}");
+        // Per-patch transitions are format 2; in a format-1 file they are refused.
+        let v1_patches = br#"{"format": 1, "tolerance_s": 0.005, "transitions": [], "patches": {"forearm": []}}"#;
+        let e = Golden::parse(v1_patches, "p.json").unwrap_err().to_string();
+        assert!(
+            e.contains("`patches`") && e.contains("\"format\": 2"),
+            "{e}"
+        );
         let bad = br#"{"tolerance_s": -1, "transitions": []}"#;
         let e = Golden::parse(bad, "bad.json").unwrap_err().to_string();
         assert!(e.contains("tolerance_s") && e.contains("-1"), "{e}");
         // Written goldens carry the version and read back identically.
         let w = Golden::new(0.005, g.transitions.clone());
         assert!(w.to_text().contains("\"format\": 1"));
+        assert!(!w.to_text().contains("patches"));
         assert_eq!(Golden::parse(w.to_text().as_bytes(), "w").unwrap(), w);
+        let p = Golden::with_patches(
+            0.005,
+            g.transitions.clone(),
+            BTreeMap::from([("forearm".to_owned(), g.transitions.clone())]),
+        );
+        assert!(p.to_text().contains("\"format\": 2"));
+        assert_eq!(Golden::parse(p.to_text().as_bytes(), "p").unwrap(), p);
+    }
+
+    #[test]
+    fn a_patch_drift_is_named_by_its_patch_even_when_the_robot_class_matches() {
+        use PainClass::{I, II, III};
+        let robot = vec![tr(1.0, I, II), tr(1.002, II, III)];
+        let golden = Golden::with_patches(
+            0.005,
+            robot.clone(),
+            BTreeMap::from([
+                ("forearm".to_owned(), vec![tr(1.0, I, II), tr(4.0, II, I)]),
+                ("upperarm".to_owned(), vec![]),
+            ]),
+        );
+        let forearm_late = [tr(1.0, I, II), tr(4.5, II, I)];
+        let upper = [tr(2.0, I, II)];
+        let got = [("forearm", &forearm_late[..]), ("upperarm", &upper[..])];
+        let d = golden.compare_run(&robot, &got, 0.005);
+        assert_eq!(d.len(), 2, "{d:?}");
+        assert_eq!(d[0].patch.as_deref(), Some("forearm"));
+        assert!(d[0]
+            .describe(0.005)
+            .starts_with("patch forearm: transition #2"));
+        assert_eq!(d[1].patch.as_deref(), Some("upperarm"));
+        assert!(matches!(d[1].drift, Drift::Unexpected { .. }));
+        // The same run against itself: nothing.
+        let same = [
+            ("forearm", &golden.patches["forearm"][..]),
+            ("upperarm", &[][..]),
+        ];
+        assert!(golden.compare_run(&robot, &same, 0.005).is_empty());
     }
 
     #[test]

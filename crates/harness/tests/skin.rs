@@ -288,3 +288,42 @@ fn the_ur5e_retracts_a_sideways_strike_with_its_base_joint_only() {
         assert!(*m < 1e-6, "joint {} moved its q_d by {m} rad", j + 1);
     }
 }
+
+/// The decision for a pinch held by pinchers that cannot yield (docs/skin.md, "pinch"): the
+/// paper's laws have no term that damps the difference of two opposite contacts, and the
+/// shipped laws add none, so a long enough pinch grows into a sideways oscillation; the
+/// robot class then reaches IV, latches, and the passive law of class IV holds the arm
+/// without diverging. This pins that outcome, so that a change to it is seen.
+#[test]
+fn a_long_unyielding_pinch_ends_in_the_latched_safe_class_iv_without_diverging() {
+    let mut loaded = common::load("pinch", Some(6.0));
+    for ev in &mut loaded.scenario.events {
+        if let harness::scenario::Action::Press { hold_s, .. } = &mut ev.action {
+            *hold_s = 1.5;
+        }
+    }
+    let prep = Prepared::new(&common::FILES, loaded).unwrap();
+    let mut sim = Simulation::new(&prep).unwrap();
+    let mut entered_iv = None;
+    let mut peak_depth = 0.0_f64;
+    for _ in 0..prep.scenario.steps() {
+        let out = sim.step().unwrap();
+        assert!(out.ended.is_none(), "diverged at {}", out.record.t_s);
+        let r = &out.record;
+        peak_depth = r.patches.iter().fold(peak_depth, |m, p| m.max(p.depth_m));
+        match entered_iv {
+            None if r.pain_class == arns_core::PainClass::IV => entered_iv = Some(r.t_s),
+            // Latched: IV to the end, with K_d = 0 (the passive law).
+            Some(_) => {
+                assert_eq!(r.pain_class, arns_core::PainClass::IV, "at {}", r.t_s);
+                assert!(r.k_d.iter().all(|&k| k == 0.0));
+            }
+            None => {}
+        }
+    }
+    let t_iv = entered_iv.expect("the long pinch reaches class IV");
+    // About 1 s into the 1.5 s hold that starts at 2.3 s (1.5 s + 0.8 s approach).
+    assert!((3.0..3.8).contains(&t_iv), "class IV at {t_iv} s");
+    // Deeper than the 3.5 mm press: the oscillation drives the pad into one pincher.
+    assert!(peak_depth > 5e-3, "peak depth {peak_depth}");
+}
