@@ -8,6 +8,11 @@
   section 4; solref k scaled by each link's invweight0 at qpos0).
   Mocap probes (spheres r 20 mm, class skin_object) parked 0.3 m from their contact poses:
   probe1 above pad1, probe2 above pad2, probe3_top above and probe3_bottom below pad3.
+  probe2_split: a mocap body with two identical such spheres at its origin (probe2_split_a,
+  probe2_split_b), one contact split into two coincident halves; parked with probe2 (same park
+  pose, so the same press script applies to either) and added to the home key's mpos (MuJoCo
+  wants one position per mocap body). MuJoCo makes two contact points of it on pad2 and the
+  skin sensor merges them into one contact (crates/harness/tests/chain3.rs).
   Bits as in models/README.md: 16 skin pads, 32 skin objects; the link geoms are visual only.
 -->
 <mujoco model="chain3">
@@ -72,6 +77,10 @@
     <body name="probe3_bottom" mocap="true" pos="0.75 0 -0.392">
       <geom name="probe3_bottom" class="skin_object"/>
     </body>
+    <body name="probe2_split" mocap="true" pos="0.45 0 0.392">
+      <geom name="probe2_split_a" class="skin_object"/>
+      <geom name="probe2_split_b" class="skin_object"/>
+    </body>
   </worldbody>
 
   <actuator>
@@ -82,6 +91,6 @@
 
   <keyframe>
     <key name="home" qpos="0 0 0"
-         mpos="0.15 0 0.392  0.45 0 0.392  0.75 0 0.392  0.75 0 -0.392"/>
+         mpos="0.15 0 0.392  0.45 0 0.392  0.75 0 0.392  0.75 0 -0.392  0.45 0 0.392"/>
   </keyframe>
 </mujoco>
