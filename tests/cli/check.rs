@@ -153,14 +153,45 @@ fn bad_options_and_bad_goldens_are_bad_input() {
     std::fs::write(d.join("cup.json"), &o.stdout).unwrap();
     std::fs::write(
         d.join("cup.transitions.json"),
-        r#"{"format": 2, "tolerance_s": 0.005, "transitions": [], "patches": []}"#,
+        r#"{"format": 3, "tolerance_s": 0.005, "transitions": [], "sensors": []}"#,
     )
     .unwrap();
     let o = run_in(&["check", "cup.json"], d);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     assert!(
-        stderr(&o).contains("cup.transitions.json: at `format`: version 2"),
+        stderr(&o).contains("cup.transitions.json: at `format`: version 3"),
         "{}",
         stderr(&o)
+    );
+}
+
+#[test]
+fn a_skin_golden_catches_a_patch_transition_that_moved() {
+    let dir = common::scratch("check-patches");
+    let d = dir.path();
+    let o = run_in(&["show", "forearm-bump"], d);
+    std::fs::write(d.join("fb.json"), &o.stdout).unwrap();
+    let o = run_in(&["check", "--bless", "fb.json"], d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let golden_path = d.join("fb.transitions.json");
+    let mut g: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&golden_path).unwrap()).unwrap();
+    assert_eq!(g["format"], 2);
+    // The forearm's own return to I (4.373 s) is not a robot transition (8.212 s).
+    let back = &mut g["patches"]["forearm"][2];
+    assert_eq!(
+        (back["from"].as_u64(), back["to"].as_u64()),
+        (Some(3), Some(1))
+    );
+    let t = back["t"].as_f64().unwrap();
+    back["t"] = (t + 0.02).into();
+    std::fs::write(&golden_path, serde_json::to_vec_pretty(&g).unwrap()).unwrap();
+    let o = run_in(&["check", "fb.json"], d);
+    assert_eq!(o.status.code(), Some(3), "{}", stdout(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("1 difference(s)")
+            && out.contains("patch forearm: transition #3 pain III → I"),
+        "{out}"
     );
 }
