@@ -66,3 +66,22 @@ fn no_step_allocates_events_and_restored_snapshots_included() {
         "steps after restore that allocated: {allocating_3:?}"
     );
 }
+
+#[test]
+fn no_skin_step_allocates_with_two_patches_touched_at_once() {
+    // two-contacts to 6 s: both patches touched at once (2.276–2.310 s), each patch's class
+    // changes as notes, the robot's transitions, per-contact forces.
+    let prep = common::prepared("two-contacts", Some(6.0));
+    let steps = prep.scenario.steps();
+    let mut sim = Simulation::new(&prep).expect("simulation");
+    let (done, allocating, event_steps, transitions) = step_counting(&mut sim, steps);
+    assert_eq!(done, steps);
+    assert!(
+        event_steps >= 8 && transitions >= 2,
+        "{event_steps} event steps, {transitions} transitions"
+    );
+    assert!(
+        allocating.is_empty(),
+        "skin steps that allocated (step, allocations): {allocating:?}"
+    );
+}

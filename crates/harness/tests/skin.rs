@@ -327,3 +327,31 @@ fn a_long_unyielding_pinch_ends_in_the_latched_safe_class_iv_without_diverging()
     // Deeper than the 3.5 mm press: the oscillation drives the pad into one pincher.
     assert!(peak_depth > 5e-3, "peak depth {peak_depth}");
 }
+
+#[test]
+fn every_patch_class_change_is_an_event_naming_its_patch() {
+    let prep = common::prepared("two-contacts", Some(6.0));
+    let mut sim = Simulation::new(&prep).unwrap();
+    let mut notes = Vec::new();
+    for _ in 0..prep.scenario.steps() {
+        let out = sim.step().unwrap();
+        for ev in out.events {
+            if let harness::record::EventKind::Note(n) = &ev.kind {
+                if n.starts_with("patch ") {
+                    notes.push(format!("{:.3} {n}", ev.t_s));
+                }
+            }
+        }
+    }
+    // The patches' own transitions of the summary (docs/skin.md, two-contacts).
+    assert_eq!(
+        notes,
+        [
+            "2.253 patch fingertip: I → II",
+            "2.283 patch forearm: I → II",
+            "2.285 patch forearm: II → III",
+            "3.013 patch fingertip: II → I",
+            "5.545 patch forearm: III → I",
+        ]
+    );
+}

@@ -17,6 +17,10 @@ pub(super) struct EventTracker {
     fault: bool,
     contact_begins: Arc<str>,
     contact_lost: Arc<str>,
+    /// Per skin patch: its class in the previous step, and the note of each change
+    /// (`patch forearm: I → II`), indexed [from][to], made once.
+    patch_class: Vec<PainClass>,
+    patch_notes: Vec<[[Arc<str>; 4]; 4]>,
 }
 
 impl Clone for EventTracker {
@@ -25,22 +29,38 @@ impl Clone for EventTracker {
             list: clone_with_room(&self.list),
             contact_begins: Arc::clone(&self.contact_begins),
             contact_lost: Arc::clone(&self.contact_lost),
+            patch_class: self.patch_class.clone(),
+            patch_notes: self.patch_notes.clone(),
             ..*self
         }
     }
 }
 
 impl EventTracker {
-    pub(super) fn new(script_events: usize) -> Self {
+    /// A tracker for `script_events` scripted events and the skin `patches` (names, in
+    /// patch-id order; empty for the fingertip form).
+    pub(super) fn new(script_events: usize, patches: &[&str]) -> Self {
+        let classes = [PainClass::I, PainClass::II, PainClass::III, PainClass::IV];
+        let patch_notes = patches
+            .iter()
+            .map(|name| {
+                classes.map(|from| {
+                    classes.map(|to| Arc::from(format!("patch {name}: {from} → {to}").as_str()))
+                })
+            })
+            .collect();
         EventTracker {
-            // Every scripted label, contact, two transitions, a fault, a divergence.
-            list: Vec::with_capacity(script_events + 5),
+            // Every scripted label, contact, a note per patch, two transitions, a fault, a
+            // divergence.
+            list: Vec::with_capacity(script_events + patches.len() + 5),
             pain: PainClass::I,
             thermal: ThermalClass::Normal,
             in_contact: false,
             fault: false,
             contact_begins: Arc::from("tissue contact begins"),
             contact_lost: Arc::from("contact lost"),
+            patch_class: vec![PainClass::I; patches.len()],
+            patch_notes,
         }
     }
 
@@ -69,6 +89,21 @@ impl EventTracker {
             let note = EventKind::Note(Arc::clone(text));
             self.push(k, t, note);
             self.in_contact = in_contact;
+        }
+        // Each patch's own class change, before the robot's: the log names where it hurts.
+        for (i, &class) in out.patch_classes.iter().enumerate() {
+            let Some(last) = self.patch_class.get_mut(i) else {
+                break;
+            };
+            if class != *last {
+                let note = Arc::clone(&self.patch_notes[i][last.index()][class.index()]);
+                *last = class;
+                self.list.push(Event {
+                    step: k,
+                    t_s: t,
+                    kind: EventKind::Note(note),
+                });
+            }
         }
         if out.pain != self.pain {
             let from = std::mem::replace(&mut self.pain, out.pain);

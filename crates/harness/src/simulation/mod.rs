@@ -115,7 +115,8 @@ pub enum SimError {
 pub struct StepOutcome<'a> {
     /// Everything recorded about the step.
     pub record: StepRecord<'a>,
-    /// Its events, in order: script labels, contact begins/lost, mechanical then thermal
+    /// Its events, in order: script labels, contact begins/lost, each skin patch's class
+    /// change (a note `patch <name>: <from> → <to>`), the robot's mechanical then thermal
     /// transition, input fault, divergence.
     pub events: &'a [Event],
     /// Set when this step ended the simulation (divergence).
@@ -273,7 +274,14 @@ impl Simulation {
         let state = LoopState {
             k: 0,
             fired: script.fired(),
-            events: EventTracker::new(sc.events.len()),
+            events: EventTracker::new(
+                sc.events.len(),
+                &sc.robot
+                    .patches
+                    .keys()
+                    .map(String::as_str)
+                    .collect::<Vec<_>>(),
+            ),
             t_ac: thermal.t_ac(),
             thermal,
             script,
