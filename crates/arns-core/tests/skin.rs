@@ -295,6 +295,48 @@ fn a_released_contact_keeps_its_slot_until_quiet_and_a_new_one_takes_another() {
 }
 
 #[test]
+fn a_contact_sliding_onto_another_patch_is_a_new_contact_there_and_decays_on_the_first() {
+    let cfg = rig();
+    let robot = Robot::new();
+    let pair = [patch(&cfg, 2), patch(&cfg, 2)];
+    let mut skin = Skin::new(&cfg, &pair, &[0.0], DT).unwrap();
+    let state = |q: &'static [f64]| robot.state(q, &[0.0]);
+    let d = depth_for(&cfg, PainClass::II);
+    // One body (key 7) presses patch 0, then slides across the border onto patch 1.
+    for _ in 0..200 {
+        skin.step(&[robot.contact(0, 7, d)], 0.0, &state(&[0.0]));
+    }
+    assert_eq!(skin.patches()[0].class(), PainClass::II);
+    skin.step(&[robot.contact(1, 7, d)], 0.0, &state(&[0.0]));
+    let (first, second) = (&skin.patches()[0], &skin.patches()[1]);
+    // On patch 0 the key keeps its slot out of contact while its state decays; patch 1 has
+    // it as a contact of its own from the first step there.
+    assert_eq!(first.slots()[0].key(), Some(7));
+    assert!(!first.slots()[0].in_contact());
+    assert_eq!(second.slots()[0].key(), Some(7));
+    assert!(second.slots()[0].in_contact());
+    // Exactly one drive reaches the controller: the slide does not double the contact.
+    assert_eq!(skin.drives(), 1);
+    // The robot stays in II throughout; patch 0 returns to I once its slot is quiet.
+    assert_eq!(skin.class(), PainClass::II);
+    for _ in 0..200 {
+        skin.step(&[robot.contact(1, 7, d)], 0.0, &state(&[0.0]));
+        assert_eq!(skin.class(), PainClass::II);
+    }
+    assert_eq!(skin.patches()[1].class(), PainClass::II);
+    for _ in 0..5000 {
+        skin.step(&[robot.contact(1, 7, d)], 0.0, &state(&[0.0]));
+    }
+    assert_eq!(skin.patches()[0].class(), PainClass::I);
+    assert_eq!(
+        skin.patches()[0].slots()[0].key(),
+        None,
+        "its slot is free again"
+    );
+    assert_eq!(skin.class(), PainClass::II, "patch 1 still hurts");
+}
+
+#[test]
 fn bad_contacts_and_configs_are_refused() {
     let cfg = rig();
     let robot = Robot::new();
