@@ -22,6 +22,10 @@ use std::time::Instant;
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+#[path = "bare/mod.rs"]
+mod bare;
+
+use bare::Bare;
 use harness::prepare::Prepared;
 use harness::run::{run, RunOptions};
 use harness::script::Script;
@@ -48,49 +52,11 @@ fn prepared() -> Prepared {
 
 /// (a): bare mj_step1 + PD/bias + mj_step2 with the same script. Returns seconds.
 fn bare(prep: &Prepared) -> f64 {
-    let sc = &prep.scenario;
-    let model = prep.model.clone();
-    let dt = sc.timestep_s;
-    let mut data = Data::new(model.clone()).expect("data");
-    let key = sc
-        .robot
-        .keyframe
-        .as_ref()
-        .and_then(|k| model.name_to_id(ObjType::Key, k));
-    if let Some(k) = key {
-        data.reset_to_keyframe(k).expect("keyframe");
-    }
-    let mut script = Script::new(sc, &model, &prep.origin_name).expect("script");
-    let mut fired = script.fired();
-    let ids = |kind, names: &[String]| -> Vec<usize> {
-        names
-            .iter()
-            .map(|n| model.name_to_id(kind, n).expect("name"))
-            .collect()
-    };
-    let jnt = ids(ObjType::Joint, &sc.robot.joints);
-    let act = ids(ObjType::Actuator, &sc.robot.actuators);
-    let qadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_qposadr(j)).collect();
-    let dadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_dofadr(j)).collect();
-    let q0: Vec<f64> = qadr.iter().map(|&a| data.qpos()[a]).collect();
-    let (kp, kd) = (500.0, 20.0);
-    let n = jnt.len();
-    let mut tau = vec![0.0; n];
+    let dt = prep.scenario.timestep_s;
+    let mut b = Bare::new(prep);
     let t0 = Instant::now();
-    for k in 0..sc.steps() {
-        script.apply(k as f64 * dt, dt, &mut data, &mut fired);
-        data.step1().expect("step1");
-        {
-            let (qp, qv, b) = (data.qpos(), data.qvel(), data.qfrc_bias());
-            for i in 0..n {
-                tau[i] = kp * (q0[i] - qp[qadr[i]]) - kd * qv[dadr[i]] + b[dadr[i]];
-            }
-        }
-        let ctrl = data.ctrl_mut();
-        for i in 0..n {
-            ctrl[act[i]] = tau[i];
-        }
-        data.step2().expect("step2");
+    for k in 0..prep.scenario.steps() {
+        b.step(k as f64 * dt, dt);
     }
     t0.elapsed().as_secs_f64()
 }

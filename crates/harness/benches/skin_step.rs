@@ -30,10 +30,12 @@ use std::time::Instant;
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+#[path = "bare/mod.rs"]
+mod bare;
+
+use bare::Bare;
 use harness::prepare::Prepared;
-use harness::script::{Fired, Script};
 use harness::Simulation;
-use mujoco::{Data, ObjType};
 
 /// The longest run of consecutive steps with exactly two skin contacts: (first, count).
 fn two_contact_window(prep: &Prepared) -> (u64, u64) {
@@ -56,80 +58,10 @@ fn two_contact_window(prep: &Prepared) -> (u64, u64) {
     best
 }
 
-struct Bare {
-    data: Data,
-    script: Script,
-    fired: Fired,
-    act: Vec<usize>,
-    qadr: Vec<usize>,
-    dadr: Vec<usize>,
-    q0: Vec<f64>,
-    tau: Vec<f64>,
-}
-
-impl Bare {
-    fn new(prep: &Prepared) -> Self {
-        let sc = &prep.scenario;
-        let model = prep.model.clone();
-        let mut data = Data::new(model.clone()).expect("data");
-        if let Some(k) = sc
-            .robot
-            .keyframe
-            .as_ref()
-            .and_then(|k| model.name_to_id(ObjType::Key, k))
-        {
-            data.reset_to_keyframe(k).expect("keyframe");
-        }
-        let script = Script::new(sc, &model, &prep.origin_name).expect("script");
-        let fired = script.fired();
-        let ids = |kind, names: &[String]| -> Vec<usize> {
-            names
-                .iter()
-                .map(|n| model.name_to_id(kind, n).expect("name"))
-                .collect()
-        };
-        let jnt = ids(ObjType::Joint, &sc.robot.joints);
-        let act = ids(ObjType::Actuator, &sc.robot.actuators);
-        let qadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_qposadr(j)).collect();
-        let dadr: Vec<usize> = jnt.iter().map(|&j| model.jnt_dofadr(j)).collect();
-        let q0 = qadr.iter().map(|&a| data.qpos()[a]).collect();
-        let n = jnt.len();
-        Bare {
-            data,
-            script,
-            fired,
-            act,
-            qadr,
-            dadr,
-            q0,
-            tau: vec![0.0; n],
-        }
-    }
-
-    fn step(&mut self, t: f64, dt: f64) {
-        self.script.apply(t, dt, &mut self.data, &mut self.fired);
-        self.fired.labels.clear();
-        self.data.step1().expect("step1");
-        let (kp, kd) = (500.0, 20.0);
-        {
-            let (qp, qv, b) = (self.data.qpos(), self.data.qvel(), self.data.qfrc_bias());
-            for i in 0..self.tau.len() {
-                self.tau[i] =
-                    kp * (self.q0[i] - qp[self.qadr[i]]) - kd * qv[self.dadr[i]] + b[self.dadr[i]];
-            }
-        }
-        let ctrl = self.data.ctrl_mut();
-        for (i, &a) in self.act.iter().enumerate() {
-            ctrl[a] = self.tau[i];
-        }
-        self.data.step2().expect("step2");
-    }
-}
-
 #[inline(never)]
 fn bare_in_window(b: &mut Bare, t: f64, dt: f64) -> usize {
     b.step(t, dt);
-    b.data.contacts().count()
+    b.data().contacts().count()
 }
 
 #[inline(never)]

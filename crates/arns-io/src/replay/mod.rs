@@ -540,27 +540,30 @@ fn check_reader<R: std::io::Read>(
     }
 }
 
-/// Replays `input` into `output`: writes `OUTPUT.partial` and renames it to `OUTPUT` on
-/// success; on any error the partial file is removed, so no file that looks complete is left.
-pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stats, ReplayError> {
-    let mut reader = StimulusReader::open(input)?;
-    let out_name = output.display().to_string();
-    let write_err = |source| ReplayError::Write {
-        file: out_name.clone(),
+/// The error of a failed write to the trace `output`.
+pub(crate) fn write_error(output: &Path) -> impl Fn(std::io::Error) -> ReplayError + '_ {
+    move |source| ReplayError::Write {
+        file: output.display().to_string(),
         source,
-    };
-    let mut out =
-        CsvFile::create(output, OUTPUT_HEADER.split(',')).map_err(|source| ReplayError::Write {
-            file: with_suffix(output, PARTIAL).display().to_string(),
-            source,
-        })?;
-    let written = replay(&mut reader, cfg, |row| {
-        row.write_csv(&mut out).map_err(write_err)
-    });
-    match written {
+    }
+}
+
+/// Writes a trace: creates `OUTPUT.partial` with `header`, lets `fill` write the rows, and
+/// renames the file to `OUTPUT` when `fill` succeeds; on any error the partial file is
+/// removed, so no file that looks complete is left.
+pub(crate) fn write_trace(
+    output: &Path,
+    header: impl IntoIterator<Item = String>,
+    fill: impl FnOnce(&mut CsvFile) -> Result<Stats, ReplayError>,
+) -> Result<Stats, ReplayError> {
+    let mut out = CsvFile::create(output, header).map_err(|source| ReplayError::Write {
+        file: with_suffix(output, PARTIAL).display().to_string(),
+        source,
+    })?;
+    match fill(&mut out) {
         Ok(stats) => out.commit().map(|_| stats).map_err(|e| {
             let _ = std::fs::remove_file(with_suffix(output, PARTIAL));
-            write_err(e)
+            write_error(output)(e)
         }),
         Err(e) => {
             // The reader's or the writer's error is the one reported; removing the partial
@@ -569,4 +572,16 @@ pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stat
             Err(e)
         }
     }
+}
+
+/// Replays `input` into `output`: writes `OUTPUT.partial` and renames it to `OUTPUT` on
+/// success; on any error the partial file is removed, so no file that looks complete is left.
+pub fn replay_file(input: &Path, output: &Path, cfg: &ArnsConfig) -> Result<Stats, ReplayError> {
+    let mut reader = StimulusReader::open(input)?;
+    let header = OUTPUT_HEADER.split(',').map(str::to_owned);
+    write_trace(output, header, |out| {
+        replay(&mut reader, cfg, |row| {
+            row.write_csv(out).map_err(write_error(output))
+        })
+    })
 }

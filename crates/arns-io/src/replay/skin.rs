@@ -27,8 +27,10 @@ use std::path::Path;
 use arns_core::interpretation::ReflexGraph;
 use arns_core::{ArnsConfig, PainClass, Perception};
 
-use super::{implied_joints, ReplayError, Row, Stats, StimulusReader, OUTPUT_HEADER};
-use crate::atomic::{with_suffix, PARTIAL};
+use super::{
+    implied_joints, write_error, write_trace, ReplayError, Row, Stats, StimulusReader,
+    OUTPUT_HEADER,
+};
 use crate::csv_file::CsvFile;
 
 /// The columns of each patch in the output, suffixed `.<patch>`.
@@ -131,25 +133,15 @@ pub fn replay_skin_file(
     let names: Vec<&str> = patches.iter().map(|(n, _)| n.as_str()).collect();
     let mut reader = StimulusReader::open_patches(input, &names)?;
     let file = reader.file().to_owned();
-    let out_name = output.display().to_string();
-    let write_err = |source| ReplayError::Write {
-        file: out_name.clone(),
-        source,
-    };
-    let mut out =
-        CsvFile::create(output, output_header(&names)).map_err(|source| ReplayError::Write {
-            file: with_suffix(output, PARTIAL).display().to_string(),
-            source,
-        })?;
     let n = patches.len();
     let (mut depth, mut radius) = (vec![0.0; n], vec![0.0; n]);
-    let result = (|| {
+    write_trace(output, output_header(&names), |out| {
         // T_s needs the first two rows; they are kept and stepped once it is known.
         let mut first = Vec::with_capacity(2);
         for _ in 0..2 {
             match reader.next_row(&mut depth, &mut radius)? {
                 Some((t, t_ac)) => {
-                    first.push((t, t_ac, depth.clone(), radius.clone(), reader.line()))
+                    first.push((t, t_ac, depth.clone(), radius.clone(), reader.line()));
                 }
                 None => return Err(reader.too_short()),
             }
@@ -164,7 +156,7 @@ pub fn replay_skin_file(
                     line,
                     message: "the perception rejected this sample (out-of-range stimulus)".into(),
                 })?;
-                write_skin_row(&mut out, robot, rows).map_err(write_err)
+                write_skin_row(out, robot, rows).map_err(write_error(output))
             };
         for (t, t_ac, d, r, line) in &first {
             write(&mut rep, *t, d, r, *t_ac, *line)?;
@@ -181,19 +173,7 @@ pub fn replay_skin_file(
             t_first_s: first[0].0,
             t_last_s: last,
         })
-    })();
-    match result {
-        Ok(stats) => out.commit().map(|_| stats).map_err(|e| {
-            let _ = std::fs::remove_file(with_suffix(output, PARTIAL));
-            write_err(e)
-        }),
-        Err(e) => {
-            // The reader's or the writer's error is the one reported; removing the partial
-            // file is best effort.
-            let _ = out.discard();
-            Err(e)
-        }
-    }
+    })
 }
 
 /// One output row: the first patch's columns with the robot class, then every patch's.
