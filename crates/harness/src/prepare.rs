@@ -147,6 +147,12 @@ impl Prepared {
         Self::new(catalog, catalog.load_scenario_json(json)?)
     }
 
+    /// The MuJoCo geom ids of each tissue patch, in `robot.patches` (name) order; with
+    /// `robot.tissue_geoms` the one entry is the fingertip's geoms.
+    pub fn patch_geoms(&self) -> &[Vec<usize>] {
+        &self.patch_geoms
+    }
+
     /// The resolved tissue patches, one line each: name, pool size, E* and each geom (its
     /// name or `#id`, body, MuJoCo type and Hertz radius). With `robot.tissue_geoms` the one
     /// patch is `fingertip`.
