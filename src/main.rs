@@ -269,7 +269,7 @@ pub(crate) fn recording_meta_scene(
         timestep_s: prep.scenario.timestep_s,
         joint_names: prep.joint_names.clone(),
     };
-    let mut scene = arns_rerun::SceneGeometry::from_model(&prep.model);
+    let mut scene = arns_rerun::SceneGeometry::from_prepared(prep);
     scene.focus = tissue_bodies(prep);
     Ok((meta, scene))
 }

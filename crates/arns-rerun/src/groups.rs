@@ -1,9 +1,11 @@
 //! The recorder's buffers: signal groups (one entity per group, one instance per series),
-//! poses, contact and pain-lane buffers, and their colours.
+//! poses, contact, skin-contact and pain-lane buffers, and their colours.
 
 use ::rerun::{Color, EntityPath};
 
 use harness::record::StepRecord;
+
+use super::scene::PadGeom;
 
 use super::*;
 
@@ -37,6 +39,11 @@ pub(crate) enum Field {
     Saturated,
     PainClass,
     ThermalClass,
+    /// Class (1..=4), depth, force and stress of skin patch `i` (`robot.patches` order).
+    PatchClass(usize),
+    PatchDepth(usize),
+    PatchForce(usize),
+    PatchStress(usize),
 }
 
 impl Field {
@@ -60,6 +67,13 @@ impl Field {
             Field::Saturated => f64::from(r.saturated),
             Field::PainClass => f64::from(r.pain_class.as_number()),
             Field::ThermalClass => f64::from(r.thermal_class.as_number()),
+            Field::PatchClass(i) => r
+                .patch_classes
+                .get(i)
+                .map_or(f64::NAN, |c| f64::from(c.as_number())),
+            Field::PatchDepth(i) => r.patches.get(i).map_or(f64::NAN, |p| p.depth_m),
+            Field::PatchForce(i) => r.patches.get(i).map_or(f64::NAN, |p| p.force_n),
+            Field::PatchStress(i) => r.patches.get(i).map_or(f64::NAN, |p| p.stress_pa),
         }
     }
 }
@@ -84,6 +98,16 @@ pub(crate) struct PoseBuffer {
     pub(crate) quaternions: Vec<Vec<::rerun::Quaternion>>,
 }
 
+impl PoseBuffer {
+    /// Room for `rows` poses of each of `bodies` bodies.
+    pub(crate) fn new(bodies: usize, rows: usize) -> Self {
+        Self {
+            translations: (0..bodies).map(|_| Vec::with_capacity(rows)).collect(),
+            quaternions: (0..bodies).map(|_| Vec::with_capacity(rows)).collect(),
+        }
+    }
+}
+
 /// Buffered contact samples: each row holds 1 instance (in contact) or 0 (contact ended).
 #[derive(Debug)]
 pub(crate) struct ContactBuffer {
@@ -93,37 +117,149 @@ pub(crate) struct ContactBuffer {
     pub(crate) vectors: Vec<[f32; 3]>,
 }
 
-/// Buffered state-lane changes of one pain channel.
+impl ContactBuffer {
+    pub(crate) fn new(rows: usize) -> Self {
+        Self {
+            times: Vec::with_capacity(rows),
+            lengths: Vec::with_capacity(rows),
+            points: Vec::with_capacity(rows),
+            vectors: Vec::with_capacity(rows),
+        }
+    }
+}
+
+/// Buffered skin contacts (`world/skin/contacts` and `world/skin/forces`): each row holds one
+/// instance per contact the skin felt at its time, none when the last contact ended.
+#[derive(Debug)]
+pub(crate) struct SkinBuffer {
+    pub(crate) times: Vec<f64>,
+    /// Instances per row.
+    pub(crate) lengths: Vec<usize>,
+    pub(crate) points: Vec<[f32; 3]>,
+    /// Force arrows, m ([`FORCE_ARROW_M_PER_N`] per N).
+    pub(crate) vectors: Vec<[f32; 3]>,
+    /// Each instance's patch class colour at its time.
+    pub(crate) colors: Vec<Color>,
+    /// Each instance's patch id (its label is the patch name).
+    pub(crate) patches: Vec<usize>,
+    /// Contacts the last step felt (the last row shows them, or a row is due).
+    pub(crate) shown: usize,
+    /// Instances one row may add without a reallocation (the patches' pools together).
+    pub(crate) row_room: usize,
+}
+
+impl SkinBuffer {
+    pub(crate) fn new(rows: usize, row_room: usize) -> Self {
+        let instances = rows * row_room;
+        Self {
+            times: Vec::with_capacity(rows),
+            lengths: Vec::with_capacity(rows),
+            points: Vec::with_capacity(instances),
+            vectors: Vec::with_capacity(instances),
+            colors: Vec::with_capacity(instances),
+            patches: Vec::with_capacity(instances),
+            shown: 0,
+            row_room,
+        }
+    }
+
+    /// The step's contacts as a row when they are due: at a pose time while any is felt, and
+    /// whenever their number changes (a contact starts, the last one ends).
+    pub(crate) fn push(&mut self, rec: &StepRecord<'_>, pose_due: bool) {
+        let n = rec.skin_contacts.len();
+        if (n > 0 && pose_due) || n != self.shown {
+            self.times.push(rec.t_s);
+            self.lengths.push(n);
+            for c in rec.skin_contacts {
+                self.points.push(scene::to_f32(c.point_in_world));
+                self.vectors.push(scene::to_f32(
+                    c.force_in_world.map(|f| f * FORCE_ARROW_M_PER_N),
+                ));
+                let class = rec.patch_classes.get(c.patch).copied();
+                self.colors
+                    .push(class_color(class.unwrap_or(PainClass::I), u8::MAX));
+                self.patches.push(c.patch);
+            }
+        }
+        self.shown = n;
+    }
+
+    /// True when the next row might not fit.
+    pub(crate) fn full(&self) -> bool {
+        self.times.len() == self.times.capacity()
+            || self.points.capacity() - self.points.len() < self.row_room
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.times.clear();
+        self.lengths.clear();
+        self.points.clear();
+        self.vectors.clear();
+        self.colors.clear();
+        self.patches.clear();
+    }
+}
+
+/// The colour of a mechanical pain class ([`PAIN_CLASS_COLORS`]) with opacity `alpha`.
+pub(crate) fn class_color(class: PainClass, alpha: u8) -> Color {
+    let [r, g, b, _] =
+        Color::from_u32(PAIN_CLASS_COLORS[usize::from(class.as_number() - 1)]).to_array();
+    Color::from_unmultiplied_rgba(r, g, b, alpha)
+}
+
+/// Buffered state-lane changes of one pain channel, and the drawn geoms that take the
+/// colour of its class (a skin patch's pads; none for the robot's lanes).
 #[derive(Debug)]
 pub(crate) struct LaneBuffer {
     pub(crate) path: EntityPath,
     pub(crate) last: Option<&'static str>,
     pub(crate) times: Vec<f64>,
     pub(crate) states: Vec<&'static str>,
+    pub(crate) pads: Vec<PadGeom>,
+    /// The mechanical class of each buffered change (only kept when there are pads).
+    pub(crate) classes: Vec<PainClass>,
 }
 
 impl LaneBuffer {
     pub(crate) fn new(path: EntityPath) -> Self {
+        Self::with_pads(path, Vec::new())
+    }
+
+    pub(crate) fn with_pads(path: EntityPath, pads: Vec<PadGeom>) -> Self {
+        let classes = if pads.is_empty() { 0 } else { 64 };
         Self {
             path,
             last: None,
             times: Vec::with_capacity(64),
             states: Vec::with_capacity(64),
+            pads,
+            classes: Vec::with_capacity(classes),
         }
     }
 
-    /// Records the lane's state `class` (its name) at simulated time `t_s`, if it changed.
-    pub(crate) fn push(&mut self, t_s: f64, class: &'static str) {
-        if self.last != Some(class) {
+    /// Records the lane's state `class` (its name) at simulated time `t_s`, if it changed;
+    /// true if it did.
+    pub(crate) fn push(&mut self, t_s: f64, class: &'static str) -> bool {
+        let changed = self.last != Some(class);
+        if changed {
             self.last = Some(class);
             self.times.push(t_s);
             self.states.push(class);
         }
+        changed
+    }
+
+    /// [`LaneBuffer::push`] of a mechanical class, kept for the pads' colours.
+    pub(crate) fn push_class(&mut self, t_s: f64, class: PainClass) {
+        if self.push(t_s, class.into()) && !self.pads.is_empty() {
+            self.classes.push(class);
+        }
     }
 }
 
-/// The scalar groups of a recording, under `root`.
-pub(crate) fn make_groups(joints: &[String], root: &EntityPath) -> Vec<Group> {
+/// The scalar groups of a recording, under `root`: the robot's, then for a skin one group per
+/// quantity with one instance per patch (in `patches` order).
+pub(crate) fn make_groups(joints: &[String], patches: &[String], root: &EntityPath) -> Vec<Group> {
     let at = |p: &str| root.join(&EntityPath::from(p));
     let lighter = |c: Color| {
         let [r, g, b, a] = c.to_array();
@@ -204,7 +340,23 @@ pub(crate) fn make_groups(joints: &[String], root: &EntityPath) -> Vec<Group> {
             true,
         ),
     ];
-    // No joints: no per-joint entities (an entity without instances draws nothing).
+    // One colour per patch across the patch plots, as per joint.
+    let per_patch = |path: &str, field: fn(usize) -> Field, step_after: bool| Group {
+        path: at(path),
+        names: patches.to_vec(),
+        colors: (0..patches.len()).map(palette).collect(),
+        fields: (0..patches.len()).map(field).collect(),
+        step_after,
+        values: Vec::new(),
+    };
+    v.extend([
+        per_patch(ENTITY_PATCH_CLASS, Field::PatchClass, true),
+        per_patch(ENTITY_PATCH_DEPTH, Field::PatchDepth, false),
+        per_patch(ENTITY_PATCH_FORCE, Field::PatchForce, false),
+        per_patch(ENTITY_PATCH_STRESS, Field::PatchStress, false),
+    ]);
+    // No joints (or no skin): no per-joint (per-patch) entities (an entity without instances
+    // draws nothing).
     v.retain(|g| !g.fields.is_empty());
     v
 }

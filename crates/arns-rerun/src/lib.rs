@@ -67,19 +67,24 @@ mod scene;
 mod schedule;
 mod send;
 mod sinks;
+mod skin;
 mod statics;
 
-pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry};
+pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry, SkinPatch};
 pub use sinks::{recording_id_for, Destination, FileCompression, LIVE_BATCH_S};
+pub use skin::patch_lane_entity;
 
 use file::FileErrors;
 use sinks::{batches, open_stream, Batches, Opened};
 
 use schedule::Staggered;
-use send::EXTRA_MEMBERS;
+use send::extra_members;
 
 use groups::{make_groups, ContactBuffer, Group, LaneBuffer, PoseBuffer};
-use statics::{log_lane_configs, run_property, write_properties};
+use skin::Skin;
+use statics::{
+    log_contact_styles, log_lane_configs, log_series_styles, run_property, write_properties,
+};
 
 /// Application id of every aRNS-sim recording (the blueprint is stored under it too).
 pub const APPLICATION_ID: &str = "arns-sim";
@@ -111,6 +116,27 @@ pub const ENTITY_JOINT_Q_D: &str = "signals/joints/q_d";
 pub const ENTITY_STIFFNESS_K_D: &str = "signals/stiffness/k_d";
 pub const ENTITY_TORQUE_TAU_FF: &str = "signals/torque/tau_ff";
 pub const ENTITY_TORQUE_TAU: &str = "signals/torque/tau";
+/// Parent of the per-patch pain lanes: patch `<name>`'s is `pain/patches/<name>`
+/// ([`patch_lane_entity`]).
+pub const ENTITY_PATCH_LANES: &str = "pain/patches";
+/// Per-patch group entities of a skin (one instance per patch, in `robot.patches` order):
+/// class (1..=4), depth (m), normal force (N), largest Hertz stress (Pa).
+pub const ENTITY_PATCH_CLASS: &str = "signals/patches/class";
+pub const ENTITY_PATCH_DEPTH: &str = "signals/patches/depth_m";
+pub const ENTITY_PATCH_FORCE: &str = "signals/patches/force_n";
+pub const ENTITY_PATCH_STRESS: &str = "signals/patches/stress_pa";
+/// Parent of the skin contacts' points and force arrows.
+pub const ENTITY_SKIN: &str = "world/skin";
+/// `Points3D`, one instance per felt skin contact, coloured by its patch's class, labelled
+/// with the patch's name.
+pub const ENTITY_SKIN_CONTACTS: &str = "world/skin/contacts";
+/// `Arrows3D`, one instance per felt skin contact (the force on the robot,
+/// [`FORCE_ARROW_M_PER_N`] m per N, ending at the contact point).
+pub const ENTITY_SKIN_FORCES: &str = "world/skin/forces";
+/// Colours of the mechanical pain classes I, II, III, IV (RGBA): Tableau 10's green, yellow,
+/// orange and red, which read on the viewer's light and dark backgrounds alike. The pain
+/// lanes, the skin contacts and the skin patches' geoms share them.
+pub const PAIN_CLASS_COLORS: [u32; 4] = [0x59A14FFF, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF];
 /// Property entity (under `__properties`) with the scenario and versions.
 pub const PROPERTY_META: &str = "arns";
 /// Property entity (under `__properties`) with `complete`.
@@ -233,7 +259,10 @@ pub struct RerunRecorder {
     pose_rows: Staggered,
     poses: PoseBuffer,
     contact: ContactBuffer,
-    lanes: [LaneBuffer; 2],
+    /// The mechanical and the thermal lane, then one per skin patch.
+    lanes: Vec<LaneBuffer>,
+    /// The skin's contacts (`None` without `robot.patches`).
+    skin: Option<Skin>,
     paths: Paths,
     /// Events logged (into the batcher) since they were last cut into a chunk.
     events_pending: bool,
@@ -359,16 +388,9 @@ impl RerunRecorder {
         stream.log_static(at("world"), &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         scene.log_static(&stream, &root)?;
 
-        let groups = make_groups(&meta.joint_names, &root);
-        for g in &groups {
-            let mut style = SeriesLines::new()
-                .with_names(g.names.iter().map(String::as_str))
-                .with_colors(g.colors.iter().copied());
-            if g.step_after {
-                style = style.with_interpolation_mode(InterpolationMode::StepAfter);
-            }
-            stream.log_static(g.path.clone(), &style)?;
-        }
+        let patch_names: Vec<String> = scene.patches.iter().map(|p| p.name.clone()).collect();
+        let groups = make_groups(&meta.joint_names, &patch_names, &root);
+        log_series_styles(&stream, &groups)?;
         log_lane_configs(&stream, &root)?;
         let paths = Paths {
             contact_point: at(ENTITY_CONTACT_POINT),
@@ -376,23 +398,7 @@ impl RerunRecorder {
             events: at(ENTITY_EVENTS),
             property_run: property_name(&root, PROPERTY_RUN),
         };
-        stream.log_static(
-            paths.contact_point.clone(),
-            &Points3D::update_fields()
-                .with_radii([0.004])
-                .with_colors([Color::from_rgb(230, 30, 30)]),
-        )?;
-        stream.log_static(
-            paths.contact_force.clone(),
-            &Arrows3D::update_fields()
-                .with_radii([0.002])
-                .with_colors([Color::from_rgb(230, 30, 30)]),
-        )?;
-
-        // The static part is complete: one deterministic chunk boundary.
-        stream.flush_async().map_err(|e| RecordError::Sink {
-            message: e.to_string(),
-        })?;
+        log_contact_styles(&stream, &paths)?;
 
         // Capacities: everything that can accumulate between two sends.
         let batch_steps = batches.steps;
@@ -403,6 +409,23 @@ impl RerunRecorder {
         let contact_cap = ((batch_steps as f64 * meta.timestep_s * pose_rate_hz).ceil() as usize)
             .clamp(1, batch_steps)
             + 17;
+        let mut lanes = vec![
+            LaneBuffer::new(at(ENTITY_PAIN_LANE)),
+            LaneBuffer::new(at(ENTITY_THERMAL_LANE)),
+        ];
+        let skin = match Skin::attach(&stream, &root, scene, contact_cap)? {
+            Some((skin, patch_lanes)) => {
+                lanes.extend(patch_lanes);
+                Some(skin)
+            }
+            None => None,
+        };
+
+        // The static part is complete: one deterministic chunk boundary.
+        stream.flush_async().map_err(|e| RecordError::Sink {
+            message: e.to_string(),
+        })?;
+
         let nb = scene.bodies.len();
         let groups: Vec<Group> = groups
             .into_iter()
@@ -425,27 +448,17 @@ impl RerunRecorder {
             pose_rate_hz,
             next_pose_index: 0,
             in_contact: false,
-            rows: Staggered::new(groups.len(), EXTRA_MEMBERS, batch_steps),
+            rows: Staggered::new(
+                groups.len(),
+                extra_members(lanes.len(), skin.is_some()),
+                batch_steps,
+            ),
             groups,
             pose_rows: Staggered::new(nb, 0, poses_per_batch),
-            poses: PoseBuffer {
-                translations: (0..nb)
-                    .map(|_| Vec::with_capacity(poses_per_batch))
-                    .collect(),
-                quaternions: (0..nb)
-                    .map(|_| Vec::with_capacity(poses_per_batch))
-                    .collect(),
-            },
-            contact: ContactBuffer {
-                times: Vec::with_capacity(contact_cap),
-                lengths: Vec::with_capacity(contact_cap),
-                points: Vec::with_capacity(contact_cap),
-                vectors: Vec::with_capacity(contact_cap),
-            },
-            lanes: [
-                LaneBuffer::new(at(ENTITY_PAIN_LANE)),
-                LaneBuffer::new(at(ENTITY_THERMAL_LANE)),
-            ],
+            poses: PoseBuffer::new(nb, poses_per_batch),
+            contact: ContactBuffer::new(contact_cap),
+            lanes,
+            skin,
             paths,
             events_pending: false,
             sends: 0,
@@ -474,6 +487,9 @@ impl RerunRecorder {
                 what: format!("a joint slice has fewer than the {n} joints of the recording"),
             });
         }
+        if let Some(skin) = &self.skin {
+            skin.check(rec)?;
+        }
         let t = rec.t_s;
 
         self.rows.push(t);
@@ -484,6 +500,9 @@ impl RerunRecorder {
         }
         self.lanes[0].push(t, rec.pain_class.into());
         self.lanes[1].push(t, rec.thermal_class.into());
+        for (lane, &class) in self.lanes[2..].iter_mut().zip(rec.patch_classes) {
+            lane.push_class(t, class);
+        }
 
         // A pose when simulated time reaches the next 1/rate boundary (not every step).
         const EPS: f64 = 1e-9;
@@ -511,6 +530,9 @@ impl RerunRecorder {
             _ => {}
         }
         self.in_contact = rec.contact.is_some();
+        if let Some(skin) = &mut self.skin {
+            skin.contacts.push(rec, pose_due);
+        }
 
         self.send_due(pose_due)
     }

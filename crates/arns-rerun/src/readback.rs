@@ -205,6 +205,42 @@ impl RrdContents {
         })
     }
 
+    /// The components `entity` holds as static data (`Capsules3D:colors`, …).
+    pub fn static_components(&self, entity: &str) -> BTreeSet<String> {
+        let path = EntityPath::from(entity);
+        self.recording
+            .iter_physical_chunks()
+            .filter(|c| c.is_static() && *c.entity_path() == path)
+            .flat_map(|c| {
+                c.components_identifiers()
+                    .map(|id| id.to_string())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// `(step, strings)` of every row of a string component (`Points3D:labels`, …).
+    pub fn string_rows(
+        &self,
+        entity: &str,
+        component: ComponentIdentifier,
+    ) -> Vec<(i64, Vec<String>)> {
+        self.rows(entity, component, |c| {
+            c.iter_slices::<String>(component)
+                .map(|s| s.iter().map(|p| p.as_str().to_owned()).collect())
+                .collect()
+        })
+    }
+
+    /// `(step, RGBA colours)` of every row of a colour component (`Capsules3D:colors`, …).
+    pub fn color_rows(&self, entity: &str, component: ComponentIdentifier) -> Vec<(i64, Vec<u32>)> {
+        self.rows(entity, component, |c| {
+            c.iter_slices::<u32>(component)
+                .map(|s| s.to_vec())
+                .collect()
+        })
+    }
+
     /// `(step, instance count)` of every row of `component` on `entity`.
     pub fn instance_counts(
         &self,

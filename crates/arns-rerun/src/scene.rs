@@ -1,8 +1,9 @@
 //! Static scene geometry: MuJoCo geoms described without MuJoCo, and how they are drawn.
 
 use ::rerun::{
-    AsComponents, Boxes3D, Capsules3D, Color, Cylinders3D, Ellipsoids3D, EntityPath,
-    EntityPathPart, FillMode, Quaternion, RecordingStream, RecordingStreamResult, Transform3D,
+    AsComponents, Boxes3D, Capsules3D, Color, ComponentDescriptor, Cylinders3D, Ellipsoids3D,
+    EntityPath, EntityPathPart, FillMode, Quaternion, RecordingStream, RecordingStreamResult,
+    Transform3D,
 };
 
 /// MuJoCo geom type, restricted to what can be drawn from primitives.
@@ -51,6 +52,20 @@ pub struct BodyGeoms {
     pub geoms: Vec<Geom>,
 }
 
+/// One tissue patch of a whole-arm skin (`robot.patches`): what the recording names it and
+/// which drawn geoms take its class colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkinPatch {
+    /// The patch's key in `robot.patches`.
+    pub name: String,
+    /// Its geoms as `(body name, geom name)` of [`SceneGeometry::bodies`]; a patch geom the
+    /// scene does not draw (a mesh, a transparent geom) is not listed.
+    pub geoms: Vec<(String, String)>,
+    /// Its contact pool (`max_contacts`): the recorder keeps room for this many of the
+    /// patch's contacts in every buffered row of `world/skin/contacts`.
+    pub max_contacts: usize,
+}
+
 /// What the 3D view draws: one entry per body that has at least one drawable geom.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneGeometry {
@@ -58,6 +73,19 @@ pub struct SceneGeometry {
     /// Bodies the 3D view opens on in close-up, with the contact (the tissue's body and its
     /// parent link); empty: the whole scene only.
     pub focus: Vec<String>,
+    /// The skin's tissue patches in patch-id order (`robot.patches`, by name); empty for the
+    /// one fingertip of `robot.tissue_geoms`, whose recording has no per-patch entities.
+    pub patches: Vec<SkinPatch>,
+}
+
+/// A drawn geom of a skin patch: its entity and the colour component of its archetype, which
+/// the recorder logs at every class change of the patch.
+#[derive(Debug, Clone)]
+pub(crate) struct PadGeom {
+    pub(crate) path: EntityPath,
+    pub(crate) colors: ComponentDescriptor,
+    /// The geom's own opacity (MuJoCo `rgba[3]`), kept under the class colour.
+    pub(crate) alpha: u8,
 }
 
 impl SceneGeometry {
@@ -73,69 +101,129 @@ impl SceneGeometry {
     /// Builds the scene from the model: every body with a drawable geom. Skipped: height fields,
     /// meshes (no mesh data is carried), fully transparent geoms, and visual-only geoms
     /// (`contype = conaffinity = 0`) that duplicate a collision geom of the same body (same
-    /// type, size and placement).
+    /// type, size and placement). No skin patches (see [`SceneGeometry::from_prepared`]).
     pub fn from_model(model: &mujoco::Model) -> Self {
         super::from_model::from_model_impl(model)
     }
 
+    /// [`SceneGeometry::from_model`] of a prepared run's model, with its skin patches
+    /// (`robot.patches`; none for the fingertip of `robot.tissue_geoms`) and their geoms.
+    pub fn from_prepared(prep: &harness::prepare::Prepared) -> Self {
+        super::from_model::from_prepared_impl(prep)
+    }
+
+    /// Entity path of a geom: `world/bodies/<body>/<geom>`.
+    pub fn geom_entity(body_name: &str, geom_name: &str) -> EntityPath {
+        Self::body_entity(body_name).join(&EntityPath::new(vec![EntityPathPart::from(geom_name)]))
+    }
+
+    /// The patch each drawn geom belongs to, if any.
+    fn patch_of(&self, body: &str, geom: &str) -> Option<usize> {
+        self.patches
+            .iter()
+            .position(|p| p.geoms.iter().any(|(b, g)| b == body && g == geom))
+    }
+
+    /// Per patch, its drawn geoms under `root` (a listed geom the scene lacks is skipped).
+    pub(crate) fn pad_geoms(&self, root: &EntityPath) -> Vec<Vec<PadGeom>> {
+        let mut pads = vec![Vec::new(); self.patches.len()];
+        for body in &self.bodies {
+            for geom in &body.geoms {
+                if let Some(p) = self.patch_of(&body.name, &geom.name) {
+                    pads[p].push(PadGeom {
+                        path: root.join(&Self::geom_entity(&body.name, &geom.name)),
+                        colors: colors_descriptor(geom.kind),
+                        alpha: unit_to_u8(geom.rgba[3]),
+                    });
+                }
+            }
+        }
+        pads
+    }
+
     /// Logs every geom as a static primitive under `<root>/world/bodies/<body>/<geom>`, with
-    /// its in-body placement as a static `Transform3D` on the geom entity.
+    /// its in-body placement as a static `Transform3D` on the geom entity. A skin patch's
+    /// geom is logged without its colour: static data would hide the class colours the
+    /// recorder logs on the timeline.
     pub(crate) fn log_static(
         &self,
         rec: &RecordingStream,
         root: &EntityPath,
     ) -> RecordingStreamResult<()> {
         for body in &self.bodies {
-            let body_path = root.join(&Self::body_entity(&body.name));
             for geom in &body.geoms {
-                let path = body_path.join(&EntityPath::new(vec![EntityPathPart::from(
-                    geom.name.as_str(),
-                )]));
+                let path = root.join(&Self::geom_entity(&body.name, &geom.name));
                 let body_from_geom = Transform3D::from_translation_rotation(
                     to_f32(geom.pos_in_body),
                     quaternion_from_wxyz(geom.quat_in_body_wxyz),
                 );
+                let [r, g, b, a] = geom.rgba.map(unit_to_u8);
+                let color = self
+                    .patch_of(&body.name, &geom.name)
+                    .is_none()
+                    .then(|| Color::from_unmultiplied_rgba(r, g, b, a));
                 // One row holding both, so the geom entity is one static chunk (two rows with
                 // different components would become two chunks in no fixed order).
-                rec.log_static(path, &[Box::new(body_from_geom), primitive(geom)])?;
+                rec.log_static(path, &[Box::new(body_from_geom), primitive(geom, color)])?;
             }
         }
         Ok(())
     }
 }
 
-/// The geom's shape and colour as a static archetype.
-fn primitive(geom: &Geom) -> Box<dyn AsComponents> {
-    let [r, g, b, a] = geom.rgba.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
-    let color = Color::from_unmultiplied_rgba(r, g, b, a);
+fn unit_to_u8(c: f32) -> u8 {
+    (c.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// The colour component of the archetype [`primitive`] draws a geom of `kind` with.
+fn colors_descriptor(kind: GeomKind) -> ComponentDescriptor {
+    match kind {
+        GeomKind::Sphere | GeomKind::Ellipsoid => Ellipsoids3D::descriptor_colors(),
+        GeomKind::Capsule => Capsules3D::descriptor_colors(),
+        GeomKind::Cylinder => Cylinders3D::descriptor_colors(),
+        GeomKind::Box | GeomKind::Plane => Boxes3D::descriptor_colors(),
+    }
+}
+
+/// `arch.with_colors([c])` for `Some(c)`; `arch` without a colour component for `None` (an
+/// empty component would be static data too).
+macro_rules! colored {
+    ($arch:expr, $color:expr) => {{
+        let arch = $arch;
+        match $color {
+            Some(c) => Box::new(arch.with_colors([c])) as Box<dyn AsComponents>,
+            None => Box::new(arch),
+        }
+    }};
+}
+
+/// The geom's shape, and its colour unless `None`, as a static archetype.
+fn primitive(geom: &Geom, color: Option<Color>) -> Box<dyn AsComponents> {
     let s = to_f32(geom.size);
     match geom.kind {
-        GeomKind::Sphere => Box::new(
-            Ellipsoids3D::from_half_sizes([[s[0], s[0], s[0]]])
-                .with_colors([color])
-                .with_fill_mode(FillMode::Solid),
+        GeomKind::Sphere => colored!(
+            Ellipsoids3D::from_half_sizes([[s[0], s[0], s[0]]]).with_fill_mode(FillMode::Solid),
+            color
         ),
-        GeomKind::Ellipsoid => Box::new(
-            Ellipsoids3D::from_half_sizes([s])
-                .with_colors([color])
-                .with_fill_mode(FillMode::Solid),
+        GeomKind::Ellipsoid => colored!(
+            Ellipsoids3D::from_half_sizes([s]).with_fill_mode(FillMode::Solid),
+            color
         ),
         // Rerun capsules run from 0 to L along +z; MuJoCo's are centred: shift by −L/2.
-        GeomKind::Capsule => Box::new(
+        GeomKind::Capsule => colored!(
             Capsules3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
                 .with_translations([[0.0, 0.0, -s[1]]])
-                .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
+            color
         ),
-        GeomKind::Cylinder => Box::new(
+        GeomKind::Cylinder => colored!(
             Cylinders3D::from_lengths_and_radii([2.0 * s[1]], [s[0]])
-                .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
+            color
         ),
-        GeomKind::Box => Box::new(
-            Boxes3D::from_half_sizes([s])
-                .with_colors([color])
-                .with_fill_mode(FillMode::Solid),
+        GeomKind::Box => colored!(
+            Boxes3D::from_half_sizes([s]).with_fill_mode(FillMode::Solid),
+            color
         ),
         GeomKind::Plane => {
             const INFINITE_HALF_EXTENT_M: f32 = 2.0;
@@ -150,13 +238,13 @@ fn primitive(geom: &Geom) -> Box<dyn AsComponents> {
             } else {
                 INFINITE_HALF_EXTENT_M
             };
-            Box::new(
+            colored!(
                 Boxes3D::from_centers_and_half_sizes(
                     [[0.0, 0.0, -HALF_THICKNESS_M]],
                     [[hx, hy, HALF_THICKNESS_M]],
                 )
-                .with_colors([color])
                 .with_fill_mode(FillMode::Solid),
+                color
             )
         }
     }
@@ -220,6 +308,7 @@ pub(crate) fn assemble(body_names: Vec<String>, raw: Vec<RawGeom>) -> SceneGeome
     SceneGeometry {
         bodies,
         focus: Vec::new(),
+        patches: Vec::new(),
     }
 }
 

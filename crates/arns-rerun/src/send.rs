@@ -10,8 +10,13 @@ use ::rerun::SerializedComponentBatch;
 use super::*;
 
 /// Members of `RerunRecorder::rows` after the groups that keep their own rows: the contact
-/// (point and force arrow), the mechanical and the thermal lane, the events.
-pub(crate) const EXTRA_MEMBERS: usize = 4;
+/// (point and force arrow), each of the `lanes` lanes (mechanical, thermal, one per skin
+/// patch, each with its pads' colours), the events, and with a skin its contacts (points and
+/// arrows). Without a skin: 4, as before there were skins, so those recordings keep their
+/// schedule.
+pub(crate) const fn extra_members(lanes: usize, skin: bool) -> usize {
+    1 + lanes + 1 + skin as usize
+}
 /// A body's poses are sent every `POSE_BATCHES` batches of the per-step entities: at 60 Hz
 /// a pose row is 1/17 of a 1 kHz step's scalars, so longer pose batches cost little buffer
 /// memory and save chunks (one per body per send).
@@ -30,14 +35,20 @@ impl RerunRecorder {
         if self.rows.due(g) || c.times.len() == c.times.capacity() {
             self.send_contact()?;
         }
-        for l in 0..2 {
+        let nl = self.lanes.len();
+        for l in 0..nl {
             let lane = &self.lanes[l];
             if self.rows.due(g + 1 + l) || lane.times.len() == lane.times.capacity() {
                 self.send_lane(l)?;
             }
         }
-        if self.rows.due(g + 3) {
+        if self.rows.due(g + 1 + nl) {
             self.cut_events()?;
+        }
+        if let Some(skin) = &self.skin {
+            if self.rows.due(g + 2 + nl) || skin.contacts.full() {
+                self.send_skin()?;
+            }
         }
         if pose_pushed {
             for b in 0..self.body_paths.len() {
@@ -66,8 +77,10 @@ impl RerunRecorder {
             }
         }
         self.send_contact()?;
-        self.send_lane(0)?;
-        self.send_lane(1)?;
+        for l in 0..self.lanes.len() {
+            self.send_lane(l)?;
+        }
+        self.send_skin()?;
         self.cut_events()
     }
 
@@ -170,9 +183,17 @@ impl RerunRecorder {
                 .with_state(lane.states.iter().copied())
                 .columns_of_unit_batches()?,
         )?;
-        self.sends += 1;
+        self.sends += 1 + skin::send_pad_colors(stream, lane)?;
         lane.times.clear();
         lane.states.clear();
+        Ok(())
+    }
+
+    fn send_skin(&mut self) -> Result<(), RecordError> {
+        let stream = self.stream.as_ref().ok_or(RecordError::Finished)?;
+        if let Some(skin) = &mut self.skin {
+            self.sends += skin.send(stream)?;
+        }
         Ok(())
     }
 
@@ -198,6 +219,6 @@ impl RerunRecorder {
 
 /// The index column of a send: `sim_time`, the recording's one timeline (see the crate docs
 /// for why there is no `step` timeline).
-fn index_columns(times: impl Iterator<Item = f64>) -> [TimeColumn; 1] {
+pub(crate) fn index_columns(times: impl Iterator<Item = f64>) -> [TimeColumn; 1] {
     [TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, times)]
 }

@@ -5,7 +5,7 @@ use super::*;
 
 /// The lane of a channel: its classes' names, in order, as states and labels, and a colour
 /// each.
-fn log_lane<C>(
+pub(crate) fn log_lane<C>(
     stream: &RecordingStream,
     entity: EntityPath,
     colors: &[u32],
@@ -28,9 +28,49 @@ pub(crate) fn log_lane_configs(
 ) -> Result<(), RecordError> {
     let at = |p: &str| root.join(&EntityPath::from(p));
     // Green → yellow → orange → red; thermal green → red.
-    let pain = [0x59A14FFFu32, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF];
-    log_lane::<PainClass>(stream, at(ENTITY_PAIN_LANE), &pain)?;
-    log_lane::<ThermalClass>(stream, at(ENTITY_THERMAL_LANE), &[0x59A14FFF, 0xE15759FF])
+    log_lane::<PainClass>(stream, at(ENTITY_PAIN_LANE), &PAIN_CLASS_COLORS)?;
+    log_lane::<ThermalClass>(
+        stream,
+        at(ENTITY_THERMAL_LANE),
+        &[PAIN_CLASS_COLORS[0], PAIN_CLASS_COLORS[3]],
+    )
+}
+
+/// Each scalar group's legend names and colours, and step interpolation for classes.
+pub(crate) fn log_series_styles(
+    stream: &RecordingStream,
+    groups: &[groups::Group],
+) -> Result<(), RecordError> {
+    for g in groups {
+        let mut style = SeriesLines::new()
+            .with_names(g.names.iter().map(String::as_str))
+            .with_colors(g.colors.iter().copied());
+        if g.step_after {
+            style = style.with_interpolation_mode(InterpolationMode::StepAfter);
+        }
+        stream.log_static(g.path.clone(), &style)?;
+    }
+    Ok(())
+}
+
+/// Size and colour of the (fingertip) contact point and force arrow.
+pub(crate) fn log_contact_styles(
+    stream: &RecordingStream,
+    paths: &Paths,
+) -> Result<(), RecordError> {
+    stream.log_static(
+        paths.contact_point.clone(),
+        &Points3D::update_fields()
+            .with_radii([0.004])
+            .with_colors([Color::from_rgb(230, 30, 30)]),
+    )?;
+    stream.log_static(
+        paths.contact_force.clone(),
+        &Arrows3D::update_fields()
+            .with_radii([0.002])
+            .with_colors([Color::from_rgb(230, 30, 30)]),
+    )?;
+    Ok(())
 }
 
 /// The run's properties (`<root>/arns`, `<root>/run`; without the prefix for a single run).

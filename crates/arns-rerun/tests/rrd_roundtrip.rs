@@ -75,6 +75,7 @@ fn scene() -> SceneGeometry {
     SceneGeometry {
         bodies,
         focus: vec![BODIES[2].into()],
+        patches: Vec::new(),
     }
 }
 
@@ -510,6 +511,7 @@ fn overhead_per_step() {
     };
     let scene = SceneGeometry {
         focus: Vec::new(),
+        patches: Vec::new(),
         bodies: (1..=8)
             .map(|b| BodyGeoms {
                 body_id: b,
