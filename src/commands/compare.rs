@@ -45,8 +45,9 @@ Runs SCENARIO with the aRNS (\"controller\": \"arns\") and with the baseline thr
 (\"controller\": {\"baseline\": {...}}; the scenario's own baseline parameters if it sets \
 them, else the defaults), and writes DIR/arns.csv, DIR/baseline.csv, DIR/compare.json and \
 DIR/compare.md. Every number is computed from the two CSV files:
-  peak force / depth    max of force_n / depth_m over all rows
-  time in contact       (rows with depth_m > 0) × T_s
+  peak force / depth    max of force_n / depth_m over all rows (a whole-arm skin: of the sum of
+                        its force_n.<patch> columns / the largest depth_m.<patch>)
+  time in contact       (rows with depth_m > 0) × T_s (a skin: any depth_m.<patch> > 0)
   time to return        from the first row after the last contact row to the first row from \
 which on, to the end of the run, max_i |q_i − q_task,i| < 0.1° and \
 max_i |q_i(k) − q_i(k−1)| / T_s < 0.01 rad/s (q_task = the qd_i of the first row); \
@@ -119,6 +120,28 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
         .map(|i| col(&format!("qd_{i}")))
         .collect::<Result<_, _>>()?;
     let pick = |r: &[f64], cols: &[usize]| cols.iter().map(|&c| r[c]).collect::<Vec<f64>>();
+    // A whole-arm skin: the leading columns are its first patch's; the whole skin's depth is
+    // the deepest patch's, its force the sum of the patches'.
+    let of_patches = |prefix: &str| -> Vec<usize> {
+        (0..table.header.len())
+            .filter(|&i| table.header[i].starts_with(prefix))
+            .collect()
+    };
+    let (pd, pf) = (of_patches("depth_m."), of_patches("force_n."));
+    let depth_of = |r: &[f64]| {
+        if pd.is_empty() {
+            r[cd]
+        } else {
+            pd.iter().fold(0.0_f64, |m, &c| m.max(r[c]))
+        }
+    };
+    let force_of = |r: &[f64]| {
+        if pf.is_empty() {
+            r[cf]
+        } else {
+            pf.iter().map(|&c| r[c]).sum()
+        }
+    };
     let mut pain = Vec::with_capacity(table.rows.len());
     for (i, r) in table.rows.iter().enumerate() {
         let class = r[cp];
@@ -134,8 +157,8 @@ fn read_trace(path: &Path) -> anyhow::Result<Trace> {
     }
     Ok(Trace {
         t: table.rows.iter().map(|r| r[ct]).collect(),
-        depth: table.rows.iter().map(|r| r[cd]).collect(),
-        force: table.rows.iter().map(|r| r[cf]).collect(),
+        depth: table.rows.iter().map(|r| depth_of(r)).collect(),
+        force: table.rows.iter().map(|r| force_of(r)).collect(),
         pain,
         q: table.rows.iter().map(|r| pick(r, &cq)).collect(),
         qd: table.rows.iter().map(|r| pick(r, &cqd)).collect(),
@@ -237,9 +260,12 @@ struct Definitions {
 }
 
 const DEFINITIONS: Definitions = Definitions {
-    peak_force_n: "max of the force_n column",
-    peak_depth_m: "max of the depth_m column",
-    time_in_contact_s: "number of rows with depth_m > 0, times timestep_s",
+    peak_force_n: "max of the force_n column (with skin patches: of the sum of the \
+        force_n.<patch> columns)",
+    peak_depth_m: "max of the depth_m column (with skin patches: of the largest \
+        depth_m.<patch>)",
+    time_in_contact_s: "number of rows with depth_m > 0 (with skin patches: any \
+        depth_m.<patch> > 0), times timestep_s",
     time_to_return_s: "t[k*] - t[k0]: k0 = first row after the last row with depth_m > 0; k* = \
         first row >= k0 from which on every row k has max_i |q_i - q_task,i| < \
         return_position_tol_rad and max_i |q_i[k] - q_i[k-1]| / timestep_s < \

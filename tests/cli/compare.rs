@@ -43,8 +43,31 @@ impl Csv {
 /// time to return).
 fn recompute(csv: &Csv) -> (f64, f64, f64, Option<f64>) {
     let t = csv.col("t");
-    let depth = csv.col("depth_m");
-    let force = csv.col("force_n");
+    // A whole-arm skin's trace: the deepest patch's depth, the sum of the patches' forces.
+    let patches: Vec<String> = csv
+        .cols
+        .iter()
+        .filter_map(|h| h.strip_prefix("depth_m.").map(str::to_owned))
+        .collect();
+    let (depth, force) = if patches.is_empty() {
+        (csv.col("depth_m"), csv.col("force_n"))
+    } else {
+        let per: Vec<(Vec<f64>, Vec<f64>)> = patches
+            .iter()
+            .map(|p| {
+                (
+                    csv.col(&format!("depth_m.{p}")),
+                    csv.col(&format!("force_n.{p}")),
+                )
+            })
+            .collect();
+        (0..t.len())
+            .map(|k| {
+                let d = per.iter().fold(0.0_f64, |m, (d, _)| m.max(d[k]));
+                (d, per.iter().map(|(_, f)| f[k]).sum::<f64>())
+            })
+            .unzip()
+    };
     let q = csv.joints("q_");
     let qd = csv.joints("qd_");
     let dt = t[1] - t[0];
@@ -155,6 +178,12 @@ fn compare_scenario(name: &str) {
 #[test]
 fn compare_repeated_impact_matches_its_csvs() {
     compare_scenario("repeated-impact");
+}
+
+#[test]
+fn compare_forearm_bump_takes_the_whole_skin_not_only_the_first_patch() {
+    // The first patch (fingertip) is never touched: its leading columns stay 0.
+    compare_scenario("forearm-bump");
 }
 
 #[test]
