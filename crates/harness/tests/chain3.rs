@@ -591,6 +591,7 @@ fn a_contact_split_into_two_coincident_halves_is_felt_once() {
     // 0.3 % of K_d's rise and 0.8 % of τ_ff's peak; bounds 2 %, 1 % and 2 %.
     let err = shifted_difference(&one.steps, &split.steps);
     let (dq, tau) = direction_terms(&one);
+    assert!(dq > 0.005 && tau > 0.5, "one geom: {dq} rad, {tau} N·m");
     let rel = [err[0] / dq, err[1] / (K_MAX - K_REF), err[2] / tau];
     assert!(rel[0] < 0.02 && rel[1] < 0.01 && rel[2] < 0.02, "{rel:?}");
 }
