@@ -6,10 +6,12 @@
 //! - the robot state: time t (s), q (rad; m for the 1-DoF rig), q̇, the n×n joint-space mass
 //!   matrix M(q) and the gravity torque τ_G(q) (N·m; N for the 1-DoF rig), all in the
 //!   scenario's joint order (`robot.joints`);
-//! - a slice of [`ContactStimulus`], one per touched tissue patch contact, deepest first. The
-//!   fingertip is the only patch today ([`FINGERTIP_PATCH`]), and its contacts are aggregated
-//!   into one stimulus (the deepest contact defines δ, the point, u_c, J_c and r_c; see
-//!   [`crate::sense`]), so the slice has zero or one element;
+//! - a slice of [`ContactStimulus`], one per touched tissue patch contact, deepest first.
+//!   With `robot.tissue_geoms` the fingertip is the one patch ([`FINGERTIP_PATCH`]) and its
+//!   contacts are aggregated into one stimulus (the deepest contact defines δ, the point,
+//!   u_c, J_c and r_c; see [`crate::sense`]), so the slice has zero or one element; with
+//!   `robot.patches` there is one stimulus per (patch, touching body), its `patch` the
+//!   patch's index in the map's (name) order;
 //! - the thermal signal T_AC (BioTac counts) of the thermal sensor.
 //!
 //! # Output ([`Output`])
@@ -31,14 +33,14 @@ use crate::baseline::{Baseline, BaselineConfig};
 
 pub use arns_core::Output;
 
-/// Patch id of the fingertip tissue (`robot.tissue_geoms`), the only patch today.
+/// Patch id of the fingertip tissue of `robot.tissue_geoms` (its one patch).
 pub const FINGERTIP_PATCH: usize = 0;
 
 /// One contact on a tissue patch in one control step. World frame, SI units.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct ContactStimulus {
-    /// Tissue patch the contact is on ([`FINGERTIP_PATCH`]).
+    /// Tissue patch the contact is on ([`FINGERTIP_PATCH`], or the index in `robot.patches`).
     pub patch: usize,
     /// Penetration depth δ ≥ 0, m (MuJoCo's −dist of the deepest contact, after `mj_step1`).
     pub depth_m: f64,
