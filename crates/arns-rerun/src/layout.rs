@@ -6,7 +6,8 @@ use ::rerun::blueprint::{
 };
 
 use super::{
-    SceneGeometry, ENTITY_CONTACT, ENTITY_EVENTS, ENTITY_JOINT_Q, ENTITY_PAIN_CLASS,
+    GeomKind, SceneGeometry, ENTITY_CONTACT, ENTITY_EVENTS, ENTITY_JOINT_Q, ENTITY_PAIN_CLASS,
+    ENTITY_PATCH_CLASS, ENTITY_PATCH_DEPTH, ENTITY_PATCH_FORCE, ENTITY_PATCH_STRESS,
     TIMELINE_SIM_TIME,
 };
 
@@ -21,15 +22,17 @@ use super::{
 /// link, the contact point and the force arrow; the default camera frames what a view holds,
 /// and the whole scene is about 2 m across against a 2 cm fingertip) opened first, and the
 /// whole robot and scene.
-pub(super) fn blueprint(focus: &[String]) -> Blueprint {
+///
+/// A scene with skin patches gets the skin's blueprint instead ([`skin_blueprint`]).
+pub(super) fn blueprint(scene: &SceneGeometry) -> Blueprint {
+    if !scene.patches.is_empty() {
+        return skin_blueprint(scene);
+    }
     let ts = |name: &str, origin: &str| -> ContainerLike {
         TimeSeriesView::new(name).with_origin(origin).into()
     };
     let right = Vertical::new([
-        ts(
-            "Spiking state p, r, r_eff (count), r_v (count/s), ξ (–)",
-            "signals/spikes",
-        ),
+        spikes_view(),
         Tabs::new([
             ts("Contact force (N)", "signals/contact/force_n"),
             ts("Contact depth (m)", "signals/contact/depth_m"),
@@ -54,20 +57,115 @@ pub(super) fn blueprint(focus: &[String]) -> Blueprint {
             "signals/stiffness",
         ),
         ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
-        Horizontal::new([
-            TextLogView::new("Events").with_origin(ENTITY_EVENTS).into(),
-            Tabs::new([
-                ts("Thermal signal T_AC (count)", "signals/thermal"),
-                ts("Saturated joints (count)", "signals/safety"),
-            ])
-            .into(),
+        events_row(),
+    ])
+    .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
+    let scene = scene_views("", &scene.focus);
+    let root = Horizontal::new([scene, right.into()]).with_column_shares([0.45, 0.55]);
+    finish(root.into())
+}
+
+fn spikes_view() -> ContainerLike {
+    TimeSeriesView::new("Spiking state p, r, r_eff (count), r_v (count/s), ξ (–)")
+        .with_origin("signals/spikes")
+        .into()
+}
+
+/// The event log beside one tab each for T_AC and the saturation count.
+fn events_row() -> ContainerLike {
+    let ts = |name: &str, origin: &str| -> ContainerLike {
+        TimeSeriesView::new(name).with_origin(origin).into()
+    };
+    Horizontal::new([
+        TextLogView::new("Events").with_origin(ENTITY_EVENTS).into(),
+        Tabs::new([
+            ts("Thermal signal T_AC (count)", "signals/thermal"),
+            ts("Saturated joints (count)", "signals/safety"),
         ])
         .into(),
     ])
+    .into()
+}
+
+/// The blueprint of a skin: on the left the 3D slot ([`skin_scene_views`]) over the pain
+/// lanes of the robot and of every patch (one view, so that a patch's class reads against
+/// the robot's, which the reflex graph holds longer); on the right the fingertip layout's
+/// rows with the patches' force, depth and stress plots (one line per patch) ahead of the
+/// first patch's contact signals (the robot's `signals/contact`, which are that patch's),
+/// and the patches' class plot beside the robot's.
+fn skin_blueprint(scene: &SceneGeometry) -> Blueprint {
+    let ts = |name: &str, origin: &str| -> ContainerLike {
+        TimeSeriesView::new(name).with_origin(origin).into()
+    };
+    let first = scene.patches.first().map_or("first", |p| p.name.as_str());
+    let contact = |what: &str, unit: &str, origin: &str| {
+        ts(&format!("Contact {what}, {first} patch ({unit})"), origin)
+    };
+    let right = Vertical::new([
+        spikes_view(),
+        Tabs::new([
+            ts("Skin patches: normal force (N)", ENTITY_PATCH_FORCE),
+            ts("Skin patches: depth (m)", ENTITY_PATCH_DEPTH),
+            ts(
+                "Skin patches: largest Hertz stress (Pa)",
+                ENTITY_PATCH_STRESS,
+            ),
+            contact("force", "N", "signals/contact/force_n"),
+            contact("depth", "m", "signals/contact/depth_m"),
+            contact("stress", "Pa", "signals/contact/stress_pa"),
+        ])
+        .into(),
+        Tabs::new([
+            ts(
+                "Pain class (1 = I … 4 = IV; thermal 1 normal, 2 hot)",
+                "signals/pain",
+            ),
+            ts("Skin patches: class (1 = I … 4 = IV)", ENTITY_PATCH_CLASS),
+        ])
+        .into(),
+        ts("Joints q / q_d (rad; m for a slider)", "signals/joints"),
+        ts(
+            "Stiffness K_d (N·m/rad; N/m for a slider)",
+            "signals/stiffness",
+        ),
+        ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
+        events_row(),
+    ])
     .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
-    let scene = scene_views("", focus);
-    let root = Horizontal::new([scene, right.into()]).with_column_shares([0.45, 0.55]);
+    let left = Vertical::new([
+        skin_scene_views(scene),
+        StateTimelineView::new("Pain lanes: robot I–IV, thermal normal/hot, skin patches I–IV")
+            .with_origin("pain")
+            .into(),
+    ])
+    .with_row_shares([2.4, 1.0]);
+    let root = Horizontal::new([left.into(), right.into()]).with_column_shares([0.45, 0.55]);
     finish(root.into())
+}
+
+/// The 3D slot of a skin: a close-up of the robot and what touches it (everything but the
+/// planes, whose 4 m floor would set the default camera's distance), then the whole robot and
+/// scene.
+fn skin_scene_views(scene: &SceneGeometry) -> ContainerLike {
+    let mut contents = vec!["+ world/**".to_owned()];
+    for b in &scene.bodies {
+        for g in b.geoms.iter().filter(|g| g.kind == GeomKind::Plane) {
+            contents.push(format!(
+                "- {}",
+                SceneGeometry::geom_entity(&b.name, &g.name)
+            ));
+        }
+    }
+    Tabs::new([
+        Spatial3DView::new("Skin close-up")
+            .with_origin("world")
+            .with_contents(contents)
+            .into(),
+        Spatial3DView::new("Robot and scene")
+            .with_origin("world")
+            .into(),
+    ])
+    .into()
 }
 
 fn finish(root: ContainerLike) -> Blueprint {

@@ -295,11 +295,7 @@ impl RerunRecorder {
         pose_rate_hz: f64,
     ) -> Result<Self, RecordError> {
         check_settings(meta, pose_rate_hz)?;
-        let opened = open_stream(
-            dest,
-            &recording_id_for(meta),
-            layout::blueprint(&scene.focus),
-        )?;
+        let opened = open_stream(dest, &recording_id_for(meta), layout::blueprint(scene))?;
         opened
             .stream
             .send_recording_name(meta.scenario_name.clone())?;
