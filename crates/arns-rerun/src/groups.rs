@@ -138,7 +138,7 @@ pub(crate) struct SkinBuffer {
     pub(crate) points: Vec<[f32; 3]>,
     /// Force arrows, m ([`FORCE_ARROW_M_PER_N`] per N).
     pub(crate) vectors: Vec<[f32; 3]>,
-    /// Each instance's patch class colour at its time.
+    /// Each instance's colour: its patch's class at its time ([`contact_color`]).
     pub(crate) colors: Vec<Color>,
     /// Each instance's patch id (its label is the patch name).
     pub(crate) patches: Vec<usize>,
@@ -177,7 +177,7 @@ impl SkinBuffer {
                 ));
                 let class = rec.patch_classes.get(c.patch).copied();
                 self.colors
-                    .push(class_color(class.unwrap_or(PainClass::I), u8::MAX));
+                    .push(contact_color(class.unwrap_or(PainClass::I)));
                 self.patches.push(c.patch);
             }
         }
@@ -200,11 +200,17 @@ impl SkinBuffer {
     }
 }
 
-/// The colour of a mechanical pain class ([`PAIN_CLASS_COLORS`]) with opacity `alpha`.
-pub(crate) fn class_color(class: PainClass, alpha: u8) -> Color {
-    let [r, g, b, _] =
-        Color::from_u32(PAIN_CLASS_COLORS[usize::from(class.as_number() - 1)]).to_array();
-    Color::from_unmultiplied_rgba(r, g, b, alpha)
+/// The colour of a mechanical pain class ([`PAIN_CLASS_COLORS`]).
+pub(crate) fn class_color(class: PainClass) -> Color {
+    Color::from_u32(PAIN_CLASS_COLORS[usize::from(class.as_number() - 1)])
+}
+
+/// A skin contact's colour: its patch's class colour at [`CONTACT_SHADE`] of its brightness,
+/// so that the point and the arrow show on the pad, which wears the class colour itself.
+pub(crate) fn contact_color(class: PainClass) -> Color {
+    let [r, g, b, a] = class_color(class).to_array();
+    let shade = |c: u8| (f32::from(c) * CONTACT_SHADE).round() as u8;
+    Color::from_unmultiplied_rgba(shade(r), shade(g), shade(b), a)
 }
 
 /// Buffered state-lane changes of one pain channel, and the drawn geoms that take the

@@ -127,16 +127,21 @@ pub const ENTITY_PATCH_FORCE: &str = "signals/patches/force_n";
 pub const ENTITY_PATCH_STRESS: &str = "signals/patches/stress_pa";
 /// Parent of the skin contacts' points and force arrows.
 pub const ENTITY_SKIN: &str = "world/skin";
-/// `Points3D`, one instance per felt skin contact, coloured by its patch's class, labelled
-/// with the patch's name.
+/// `Points3D`, one instance per felt skin contact, coloured by its patch's class (at
+/// [`CONTACT_SHADE`] of its brightness), labelled with the patch's name.
 pub const ENTITY_SKIN_CONTACTS: &str = "world/skin/contacts";
 /// `Arrows3D`, one instance per felt skin contact (the force on the robot,
 /// [`FORCE_ARROW_M_PER_N`] m per N, ending at the contact point).
 pub const ENTITY_SKIN_FORCES: &str = "world/skin/forces";
-/// Colours of the mechanical pain classes I, II, III, IV (RGBA): Tableau 10's green, yellow,
-/// orange and red, which read on the viewer's light and dark backgrounds alike. The pain
-/// lanes, the skin contacts and the skin patches' geoms share them.
-pub const PAIN_CLASS_COLORS: [u32; 4] = [0x59A14FFF, 0xEDC948FF, 0xF28E2BFF, 0xE15759FF];
+/// Colours of the mechanical pain classes I, II, III, IV (RGBA), shared by the pain lanes, the
+/// skin contacts and the skin patches' geoms: Tableau 10's green, yellow and red, then
+/// ColorBrewer's darkest red of "Reds" (#A50F15) for IV; they read on the viewer's light and
+/// dark backgrounds alike. No orange: the LWR4+'s links are orange (`rgba="1 0.45 0 1"`), and
+/// an orange pad on them would not show its class.
+pub const PAIN_CLASS_COLORS: [u32; 4] = [0x59A14FFF, 0xEDC948FF, 0xE15759FF, 0xA50F15FF];
+/// Brightness of a skin contact's point and arrow relative to its class colour: the pad under
+/// it wears the class colour itself, and a contact of the same colour would vanish on it.
+pub const CONTACT_SHADE: f32 = 0.6;
 /// Property entity (under `__properties`) with the scenario and versions.
 pub const PROPERTY_META: &str = "arns";
 /// Property entity (under `__properties`) with `complete`.

@@ -84,8 +84,6 @@ pub struct SceneGeometry {
 pub(crate) struct PadGeom {
     pub(crate) path: EntityPath,
     pub(crate) colors: ComponentDescriptor,
-    /// The geom's own opacity (MuJoCo `rgba[3]`), kept under the class colour.
-    pub(crate) alpha: u8,
 }
 
 impl SceneGeometry {
@@ -133,7 +131,6 @@ impl SceneGeometry {
                     pads[p].push(PadGeom {
                         path: root.join(&Self::geom_entity(&body.name, &geom.name)),
                         colors: colors_descriptor(geom.kind),
-                        alpha: unit_to_u8(geom.rgba[3]),
                     });
                 }
             }

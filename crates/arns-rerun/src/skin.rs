@@ -20,11 +20,11 @@ pub(crate) struct Skin {
     pub(crate) forces_path: EntityPath,
 }
 
-/// Radius of a skin contact's point, m (the pads are ~0.15 m across: the fingertip's 4 mm
-/// point would be lost on them).
-const POINT_RADIUS_M: f32 = 0.008;
-/// Radius of a skin contact's force arrow, m.
-const ARROW_RADIUS_M: f32 = 0.003;
+/// Radius of a skin contact's point, m: the skin's 3D view frames the whole arm (about
+/// 1.2 m), where the fingertip's 4 mm point would be under a pixel.
+const POINT_RADIUS_M: f32 = 0.010;
+/// Radius of a skin contact's force arrow, m (as the point, for the whole-arm view).
+const ARROW_RADIUS_M: f32 = 0.005;
 
 impl Skin {
     /// The skin of `scene` under `root` (`None` without patches) and one lane per patch,
@@ -140,7 +140,8 @@ impl Skin {
 }
 
 /// Sends the class colour of each of the lane's pads at the lane's buffered changes (one
-/// row per change); the number of sends.
+/// row per change); the number of sends. Opaque, whatever the geom's own alpha: through a
+/// translucent pad the link's colour would mix into the class's.
 pub(crate) fn send_pad_colors(
     stream: &RecordingStream,
     lane: &mut LaneBuffer,
@@ -148,11 +149,7 @@ pub(crate) fn send_pad_colors(
     let mut sends = 0;
     if !lane.classes.is_empty() {
         for pad in &lane.pads {
-            let colors: Vec<Color> = lane
-                .classes
-                .iter()
-                .map(|&c| class_color(c, pad.alpha))
-                .collect();
+            let colors: Vec<Color> = lane.classes.iter().map(|&c| class_color(c)).collect();
             let column = colors
                 .try_serialized(pad.colors.clone())?
                 .partitioned(std::iter::repeat_n(1, colors.len()))?;

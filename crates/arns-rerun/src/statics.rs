@@ -27,13 +27,9 @@ pub(crate) fn log_lane_configs(
     root: &EntityPath,
 ) -> Result<(), RecordError> {
     let at = |p: &str| root.join(&EntityPath::from(p));
-    // Green → yellow → orange → red; thermal green → red.
+    // Thermal: green → red.
     log_lane::<PainClass>(stream, at(ENTITY_PAIN_LANE), &PAIN_CLASS_COLORS)?;
-    log_lane::<ThermalClass>(
-        stream,
-        at(ENTITY_THERMAL_LANE),
-        &[PAIN_CLASS_COLORS[0], PAIN_CLASS_COLORS[3]],
-    )
+    log_lane::<ThermalClass>(stream, at(ENTITY_THERMAL_LANE), &[0x59A14FFF, 0xE15759FF])
 }
 
 /// Each scalar group's legend names and colours, and step interpolation for classes.

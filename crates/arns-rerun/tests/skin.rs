@@ -204,6 +204,25 @@ fn assert_skin_matches_run(
             .collect();
         assert_eq!(l, &want, "labels at step {s}");
     }
+    // Each point in its patch's class colour of that step, darkened by CONTACT_SHADE.
+    let shade = |rgba: u32| {
+        let [r, g, b, a] = rgba.to_be_bytes();
+        let s = |c: u8| (f32::from(c) * rr::CONTACT_SHADE).round() as u8;
+        u32::from_be_bytes([s(r), s(g), s(b), a])
+    };
+    let colors = rrd.color_rows(
+        rr::ENTITY_SKIN_CONTACTS,
+        rerun::Points3D::descriptor_colors().component,
+    );
+    assert_eq!(colors.len(), points.len());
+    for (s, c) in &colors {
+        let (classes, contacts) = &capture.steps[*s as usize];
+        let want: Vec<u32> = contacts
+            .iter()
+            .map(|c| shade(rr::PAIN_CLASS_COLORS[usize::from(classes[c.patch].as_number() - 1)]))
+            .collect();
+        assert_eq!(c, &want, "colours at step {s}");
+    }
     let mut row = 0;
     for (k, (_, contacts)) in capture.steps.iter().enumerate() {
         while row + 1 < points.len() && points[row + 1].0 <= k as i64 {
@@ -244,8 +263,8 @@ fn forearm_bump_rrd_has_each_patch_lane_and_each_contact_as_the_run_reported() {
         "the strike's contact lasts 35 steps (1.106–1.140 s)"
     );
 
-    // The forearm pad takes its class colour at each change of the forearm's class, with
-    // the pad's own opacity, and has no static colour (static data would hide it).
+    // The forearm pad takes its class colour at each change of the forearm's class, opaque
+    // (the model's pad is translucent), and has no static colour (static data would hide it).
     let pad = "world/bodies/link5/forearm_pad";
     let colors_comp = rerun::Capsules3D::descriptor_colors().component;
     let want: Vec<(i64, Vec<u32>)> = forearm
@@ -255,8 +274,7 @@ fn forearm_bump_rrd_has_each_patch_lane_and_each_contact_as_the_run_reported() {
                 .iter()
                 .position(|c| *c == class)
                 .unwrap();
-            // rgba 0.55 0.75 0.9 0.6 in the model: alpha 153.
-            (s, vec![(rr::PAIN_CLASS_COLORS[n] & 0xFFFF_FF00) | 153])
+            (s, vec![rr::PAIN_CLASS_COLORS[n]])
         })
         .collect();
     assert_eq!(rrd.color_rows(pad, colors_comp), want);
@@ -472,7 +490,7 @@ fn recording_a_skin_does_not_allocate_between_sends() {
             "world/bodies/lower/pad_b",
             rerun::Capsules3D::descriptor_colors().component
         )[1],
-        (500, vec![(rr::PAIN_CLASS_COLORS[2] & 0xFFFF_FF00) | 153])
+        (500, vec![rr::PAIN_CLASS_COLORS[2]])
     );
 }
 
