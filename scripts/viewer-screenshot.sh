@@ -12,7 +12,15 @@
 # minute of waiting (50 s wait -> data up to ~7 s, 150 s -> ~15 s), so the default
 # wait is long enough for the whole run (~20 s of sim_time).
 #
-# Env overrides: WAIT_S (default 230), WEB_PORT (9090), GRPC_PORT (9877), OUT_PNG.
+# Env overrides: WAIT_S (default 230), WEB_PORT (9090), GRPC_PORT (9877), OUT_PNG, ACTIONS.
+#
+# ACTIONS (default none): after loading, the time cursor is put at the end of the recording;
+# with ACTIONS, playback is then paused and each action is done in turn, 3 s apart, before
+# the screenshot. Space-separated, in viewport pixels of the 1600x1000 page:
+#   click:X,Y  key:NAME  wheel:X,Y,DELTA[,TIMES] (zooms a 3D view)
+#   drag:X1,Y1,X2,Y2 (left button: orbit a 3D view)  rdrag:X1,Y1,X2,Y2 (right button: pan)
+# The time bar (y 916) spans 0 s at x 200 to the end of the recording at x 1570, so a click
+# there sets the time. docs/skin.md gives the forearm-bump figure's actions.
 set -euo pipefail
 
 WAIT_S=${WAIT_S:-230}
@@ -104,7 +112,8 @@ done
 cat >"$tmp/pw/shot.js" <<'JS'
 const { chromium } = require('playwright-core');
 (async () => {
-  const [url, out, waitS] = [process.argv[2], process.argv[3], +process.argv[4]];
+  const [url, out, waitS, actions] =
+    [process.argv[2], process.argv[3], +process.argv[4], process.argv[5] || ''];
   const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: [
     '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
     '--ignore-gpu-blocklist', '--disable-background-networking',
@@ -114,6 +123,31 @@ const { chromium } = require('playwright-core');
   await page.waitForTimeout(waitS * 1000);   // wasm viewer loads + renders on the CPU
   await page.mouse.click(1000, 960);          // focus the (empty) streams area
   await page.keyboard.press('End');           // time cursor to the end of the recording
+  if (actions) {
+    await page.waitForTimeout(2000);
+    await page.keyboard.press('Space');       // pause: a click on the time bar would play on
+    for (const action of actions.split(' ')) {
+      const [kind, args] = action.split(':');
+      const v = args.split(',').map(Number);
+      if (kind === 'click') await page.mouse.click(v[0], v[1]);
+      else if (kind === 'key') await page.keyboard.press(args);
+      else if (kind === 'wheel') {
+        await page.mouse.move(v[0], v[1]);
+        for (let k = 0; k < (v[3] || 1); k++) {
+          await page.mouse.wheel(0, v[2]);
+          await page.waitForTimeout(400);
+        }
+      } else if (kind === 'drag' || kind === 'rdrag') {
+        const button = kind === 'drag' ? 'left' : 'right';
+        await page.mouse.move(v[0], v[1]);
+        await page.mouse.down({ button });
+        await page.mouse.move(v[2], v[3], { steps: 10 });
+        await page.mouse.up({ button });
+      } else throw new Error(`unknown action ${action}`);
+      await page.mouse.move(800, 990);        // no hover tooltip in the picture
+      await page.waitForTimeout(3000);
+    }
+  }
   await page.waitForTimeout(10000);
   await page.screenshot({ path: out });
   await browser.close();
@@ -122,6 +156,6 @@ JS
 url="http://127.0.0.1:$WEB_PORT?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A$GRPC_PORT%2Fproxy"
 echo "viewer-screenshot: screenshot (waits ${WAIT_S}+10 s)" >&2
 mkdir -p "$(dirname "$OUT_PNG")"
-(cd "$tmp/pw" && node shot.js "$url" "$tmp/shot.png" "$WAIT_S")
+(cd "$tmp/pw" && node shot.js "$url" "$tmp/shot.png" "$WAIT_S" "${ACTIONS:-}")
 cp "$tmp/shot.png" "$OUT_PNG"
 echo "viewer-screenshot: wrote $OUT_PNG ($(stat -c %s "$OUT_PNG") bytes) in $(( $(date +%s) - start )) s" >&2
