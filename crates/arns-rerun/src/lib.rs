@@ -28,11 +28,28 @@
 //! | `__properties/arns` | scenario name and resolved JSON, versions, time step, joints | static |
 //! | `__properties/run` | `complete: bool` (false until [`Recorder::finish`]`(true)`) | static |
 //!
-//! A group of related series (the 5 spike variables, the n joints of one quantity) is one
-//! entity whose rows hold one instance per series, in [`GROUP_SPIKES`] / joint order; its
-//! static `SeriesLines` names and colours each instance, so the viewer draws one line per
-//! instance in one plot. (One entity per group instead of one per series: far fewer chunks,
-//! row ids and time columns — the recorder's cost is mostly per row, not per value.)
+//! A whole-arm skin ([`SceneGeometry::patches`], filled by [`SceneGeometry::from_prepared`]
+//! from `robot.patches`) adds, per patch in `robot.patches` (name) order:
+//!
+//! | entity | archetype | rate |
+//! |---|---|---|
+//! | `pain/patches/<name>` | `StateChange` ("I".."IV") + static `StateConfiguration` | on change |
+//! | `signals/patches/{class,depth_m,force_n,stress_pa}` | `Scalars`, one instance per patch (class 1..=4; m, N, Pa) | every step |
+//! | `world/skin/contacts` | `Points3D`, one instance per felt contact, its patch's class colour at [`CONTACT_SHADE`], labelled with the patch | `pose_rate_hz` while the skin feels a contact and whenever their number changes; emptied when the last ends |
+//! | `world/skin/forces` | `Arrows3D`, one per contact: the force on the robot, [`FORCE_ARROW_M_PER_N`] m per N, ending at the point | as the points |
+//! | `world/bodies/<body>/<geom>` of a patch | the shape static, without colour; the `colors` of its archetype ([`PAIN_CLASS_COLORS`], opaque) on the timeline | on each change of the patch's class |
+//!
+//! The robot's own entities stay as they are: `signals/contact/*` and `world/contact/*` are
+//! the first patch's (as the step record's leading depth, force, stress and contact), and
+//! `pain/mechanical` is the robot class across patches. A scene without patches records none
+//! of the skin's entities, with the send schedule it had before there were skins.
+//!
+//! A group of related series (the 5 spike variables, the n joints or the skin patches of one
+//! quantity) is one entity whose rows hold one instance per series, in [`GROUP_SPIKES`] /
+//! joint / patch order; its static `SeriesLines` names and colours each instance, so the viewer
+//! draws one line per instance in one plot. (One entity per group instead of one per series:
+//! far fewer chunks, row ids and time columns — the recorder's cost is mostly per row, not per
+//! value.)
 //! Per-step data is buffered in preallocated vectors and each entity is sent with
 //! `send_columns` every [`BATCH_STEPS`] steps, the entities in turn (`schedule`): the per-step
 //! path allocates only on the steps that send, and only one entity's batch is being encoded
