@@ -16,7 +16,7 @@
 #
 # ACTIONS (default none): after loading, the time cursor is put at the end of the recording;
 # with ACTIONS, playback is then paused and each action is done in turn, 3 s apart, before
-# the screenshot. Space-separated, in viewport pixels of the 1600x1000 page:
+# the screenshot. Separated by white space, in viewport pixels of the 1600x1000 page:
 #   click:X,Y  key:NAME  wheel:X,Y,DELTA[,TIMES] (zooms a 3D view)
 #   drag:X1,Y1,X2,Y2 (left button: orbit a 3D view)  rdrag:X1,Y1,X2,Y2 (right button: pan)
 # The time bar (y 916) spans 0 s at x 200 to the end of the recording at x 1570, so a click
@@ -126,7 +126,7 @@ const { chromium } = require('playwright-core');
   if (actions) {
     await page.waitForTimeout(2000);
     await page.keyboard.press('Space');       // pause: a click on the time bar would play on
-    for (const action of actions.split(' ')) {
+    for (const action of actions.split(/\s+/).filter(Boolean)) {
       const [kind, args] = action.split(':');
       const v = args.split(',').map(Number);
       if (kind === 'click') await page.mouse.click(v[0], v[1]);
