@@ -176,8 +176,7 @@ impl SkinBuffer {
                     c.force_in_world.map(|f| f * FORCE_ARROW_M_PER_N),
                 ));
                 let class = rec.patch_classes.get(c.patch).copied();
-                self.colors
-                    .push(contact_color(class.unwrap_or(PainClass::I)));
+                self.colors.push(contact_color(class));
                 self.patches.push(c.patch);
             }
         }
@@ -206,9 +205,12 @@ pub(crate) fn class_color(class: PainClass) -> Color {
 }
 
 /// A skin contact's colour: its patch's class colour at [`CONTACT_SHADE`] of its brightness,
-/// so that the point and the arrow show on the pad, which wears the class colour itself.
-pub(crate) fn contact_color(class: PainClass) -> Color {
-    let [r, g, b, a] = class_color(class).to_array();
+/// so that the point and the arrow show on the pad, which wears the class colour itself;
+/// [`NO_CLASS_COLOR`] at that brightness when the run gives no patch classes.
+pub(crate) fn contact_color(class: Option<PainClass>) -> Color {
+    let [r, g, b, a] = class
+        .map_or(Color::from_u32(NO_CLASS_COLOR), class_color)
+        .to_array();
     let shade = |c: u8| (f32::from(c) * CONTACT_SHADE).round() as u8;
     Color::from_unmultiplied_rgba(shade(r), shade(g), shade(b), a)
 }

@@ -41,8 +41,11 @@
 //!
 //! The robot's own entities stay as they are: `signals/contact/*` and `world/contact/*` are
 //! the first patch's (as the step record's leading depth, force, stress and contact), and
-//! `pain/mechanical` is the robot class across patches. A scene without patches records none
-//! of the skin's entities, with the send schedule it had before there were skins.
+//! `pain/mechanical` is the robot class across patches. A run whose controller gives no patch
+//! classes (the baseline reflex of `arns compare`) leaves the patch lanes empty and the class
+//! series NaN, draws its contacts in [`NO_CLASS_COLOR`] and its pads in their own colour. A
+//! scene without patches records none of the skin's entities, with the send schedule it had
+//! before there were skins.
 //!
 //! A group of related series (the 5 spike variables, the n joints or the skin patches of one
 //! quantity) is one entity whose rows hold one instance per series, in [`GROUP_SPIKES`] /
@@ -156,6 +159,9 @@ pub const ENTITY_SKIN_FORCES: &str = "world/skin/forces";
 /// dark backgrounds alike. No orange: the LWR4+'s links are orange (`rgba="1 0.45 0 1"`), and
 /// an orange pad on them would not show its class.
 pub const PAIN_CLASS_COLORS: [u32; 4] = [0x59A14FFF, 0xEDC948FF, 0xE15759FF, 0xA50F15FF];
+/// Colour of a skin contact in a run whose controller gives no patch classes (the baseline
+/// reflex): Tableau 10's grey, no class's colour.
+pub const NO_CLASS_COLOR: u32 = 0xBAB0ACFF;
 /// Brightness of a skin contact's point and arrow relative to its class colour: the pad under
 /// it wears the class colour itself, and a contact of the same colour would vanish on it.
 pub const CONTACT_SHADE: f32 = 0.6;
@@ -520,6 +526,13 @@ impl RerunRecorder {
         self.lanes[1].push(t, rec.thermal_class.into());
         for (lane, &class) in self.lanes[2..].iter_mut().zip(rec.patch_classes) {
             lane.push_class(t, class);
+        }
+        if let Some(skin) = &mut self.skin {
+            if rec.patch_classes.is_empty() && !skin.own_colors_sent {
+                skin.own_colors_sent = true;
+                let stream = self.stream.as_ref().ok_or(RecordError::Finished)?;
+                self.sends += skin::send_own_colors(stream, t, &self.lanes[2..])?;
+            }
         }
 
         // A pose when simulated time reaches the next 1/rate boundary (not every step).

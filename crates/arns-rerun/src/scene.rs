@@ -84,6 +84,8 @@ pub struct SceneGeometry {
 pub(crate) struct PadGeom {
     pub(crate) path: EntityPath,
     pub(crate) colors: ComponentDescriptor,
+    /// The geom's own colour (MuJoCo `rgba`), for a run whose controller gives no patch classes.
+    pub(crate) own: Color,
 }
 
 impl SceneGeometry {
@@ -128,9 +130,11 @@ impl SceneGeometry {
         for body in &self.bodies {
             for geom in &body.geoms {
                 if let Some(p) = self.patch_of(&body.name, &geom.name) {
+                    let [r, g, b, a] = geom.rgba.map(unit_to_u8);
                     pads[p].push(PadGeom {
                         path: root.join(&Self::geom_entity(&body.name, &geom.name)),
                         colors: colors_descriptor(geom.kind),
+                        own: Color::from_unmultiplied_rgba(r, g, b, a),
                     });
                 }
             }

@@ -18,6 +18,8 @@ pub(crate) struct Skin {
     pub(crate) contacts: SkinBuffer,
     pub(crate) points_path: EntityPath,
     pub(crate) forces_path: EntityPath,
+    /// Whether the pads' own colours were sent (once, for a run without patch classes).
+    pub(crate) own_colors_sent: bool,
 }
 
 /// Radius of a skin contact's point, m: the skin's 3D view frames the whole arm (about
@@ -62,6 +64,7 @@ impl Skin {
             ),
             points_path: at(ENTITY_SKIN_CONTACTS),
             forces_path: at(ENTITY_SKIN_FORCES),
+            own_colors_sent: false,
         };
         stream.log_static(
             skin.points_path.clone(),
@@ -74,10 +77,14 @@ impl Skin {
         Ok(Some((skin, lanes)))
     }
 
-    /// A step record that does not cover every patch of the recording is refused.
+    /// A step record that does not cover every patch of the recording is refused. A record
+    /// without patch classes is taken: its controller does not classify patches (the
+    /// baseline reflex of `arns compare`, a controller of one's own), so no patch lane or
+    /// class colour is recorded for it.
     pub(crate) fn check(&self, rec: &StepRecord<'_>) -> Result<(), RecordError> {
         let n = self.names.len();
-        if rec.patch_classes.len() < n || rec.patches.len() < n {
+        let classes = rec.patch_classes.len();
+        if (classes > 0 && classes < n) || rec.patches.len() < n {
             return Err(RecordError::ShortRecord {
                 what: format!(
                     "{} patch classes and {} patch readings for the {n} patches of the recording",
@@ -162,6 +169,25 @@ pub(crate) fn send_pad_colors(
         }
     }
     lane.classes.clear();
+    Ok(sends)
+}
+
+/// For a run without patch classes: each pad's own colour, once, at `t_s` (its static row has
+/// none, and a shape without a colour gets an arbitrary one from the viewer); the number of
+/// sends.
+pub(crate) fn send_own_colors(
+    stream: &RecordingStream,
+    t_s: f64,
+    lanes: &[LaneBuffer],
+) -> Result<u64, RecordError> {
+    let mut sends = 0;
+    for pad in lanes.iter().flat_map(|l| &l.pads) {
+        let column = vec![pad.own]
+            .try_serialized(pad.colors.clone())?
+            .partitioned([1])?;
+        stream.send_columns(pad.path.clone(), index_columns([t_s].into_iter()), [column])?;
+        sends += 1;
+    }
     Ok(sends)
 }
 

@@ -15,6 +15,7 @@ use harness::record::summary::Summary;
 use harness::record::{
     Event, PainClass, PatchReading, Recorder, SkinContactViz, StepRecord, ThermalClass,
 };
+use harness::scenario::ControllerKind;
 
 /// Scenarios and models read from the repository (this crate embeds none).
 const FILES: Catalog = Catalog {
@@ -35,6 +36,11 @@ fn out_path(name: &str) -> PathBuf {
 /// `scenarios/<name>.json` with its model resolved to the repository's `models/`, its
 /// duration cut to `duration_s` when given.
 fn prepared(name: &str, duration_s: Option<f64>) -> Prepared {
+    prepared_with(name, duration_s, ControllerKind::Arns)
+}
+
+/// [`prepared`] with `controller` closing the loop.
+fn prepared_with(name: &str, duration_s: Option<f64>, controller: ControllerKind) -> Prepared {
     let file = repo().join(format!("scenarios/{name}.json"));
     let mut loaded = FILES
         .load_scenario(file.to_str().unwrap())
@@ -49,6 +55,7 @@ fn prepared(name: &str, duration_s: Option<f64>) -> Prepared {
     if let Some(d) = duration_s {
         loaded.scenario.duration_s = d;
     }
+    loaded.scenario.controller = controller;
     Prepared::new(&FILES, loaded).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -307,6 +314,65 @@ fn two_contacts_rrd_keeps_the_fingertip_and_the_forearm_apart() {
 }
 
 #[test]
+fn a_skin_run_without_patch_classes_records_its_contacts_grey_and_its_pads_in_their_own_colour() {
+    // The baseline reflex (arns compare's second run) classifies no patch: its records have
+    // no patch classes. Its recording has no patch lane, no class colour, and still every
+    // contact.
+    let path = out_path("forearm-bump-baseline.rrd");
+    let prep = prepared_with(
+        "forearm-bump",
+        Some(2.0),
+        ControllerKind::Baseline(Default::default()),
+    );
+    let scene = SceneGeometry::from_prepared(&prep);
+    let mut rrd = RerunRecorder::create(&path, &meta_of(&prep), &scene, 60.0).unwrap();
+    let mut capture = Capture::default();
+    let summary =
+        harness::run::run(&prep, &mut [&mut rrd, &mut capture], &Default::default()).unwrap();
+    drop(rrd);
+    assert!(summary.complete);
+    assert!(capture.steps.iter().all(|(c, _)| c.is_empty()));
+    let felt: Vec<usize> = capture.steps.iter().map(|(_, c)| c.len()).collect();
+    assert!(felt.iter().any(|&n| n > 0), "the ball strikes the forearm");
+
+    let rrd = readback::open(&path).unwrap();
+    for name in ["fingertip", "forearm", "upperarm"] {
+        let lane = patch_lane_entity(name).to_string();
+        let states = rrd.states(lane.trim_start_matches('/'));
+        assert!(states.is_empty(), "{name}: {states:?}");
+    }
+    let points = rrd.instance_counts(
+        rr::ENTITY_SKIN_CONTACTS,
+        rerun::Points3D::descriptor_positions().component,
+    );
+    assert!(!points.is_empty());
+    for (s, n) in &points {
+        assert_eq!(*n, felt[*s as usize], "contacts at step {s}");
+    }
+    let grey = {
+        let [r, g, b, a] = rr::NO_CLASS_COLOR.to_be_bytes();
+        let s = |c: u8| (f32::from(c) * rr::CONTACT_SHADE).round() as u8;
+        u32::from_be_bytes([s(r), s(g), s(b), a])
+    };
+    let colors = rrd.color_rows(
+        rr::ENTITY_SKIN_CONTACTS,
+        rerun::Points3D::descriptor_colors().component,
+    );
+    assert!(colors.iter().flat_map(|(_, c)| c).all(|&c| c == grey));
+    // The pad's own rgba 0.55 0.75 0.9 0.6 (140, 191, 230, 153), once, at the first step.
+    let pad = rrd.color_rows(
+        "world/bodies/link5/forearm_pad",
+        rerun::Capsules3D::descriptor_colors().component,
+    );
+    assert_eq!(pad, [(0, vec![0x8CBFE699])]);
+    // The class series have no value (NaN) for any patch.
+    assert!(rrd
+        .scalar_rows(rr::ENTITY_PATCH_CLASS)
+        .iter()
+        .all(|(_, v)| v.iter().all(|x| x.is_nan())));
+}
+
+#[test]
 fn a_scene_without_patches_records_no_skin_entity() {
     let path = out_path("finger-press.rrd");
     let prep = prepared("finger-press", Some(3.0));
@@ -532,6 +598,14 @@ fn a_step_record_without_every_patch_is_refused() {
     };
     let err = rec.record_step(&r).unwrap_err();
     assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    let err = rec
+        .record_step(&StepRecord {
+            patches: &patches[..1],
+            patch_classes: &[],
+            ..r
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("1 patch readings"), "{err}");
     let stray = [SkinContactViz {
         patch: 2,
         ..SkinContactViz::default()
