@@ -28,9 +28,6 @@ pub(super) fn blueprint(scene: &SceneGeometry) -> Blueprint {
     if !scene.patches.is_empty() {
         return skin_blueprint(scene);
     }
-    let ts = |name: &str, origin: &str| -> ContainerLike {
-        TimeSeriesView::new(name).with_origin(origin).into()
-    };
     let right = Vertical::new([
         spikes_view(),
         Tabs::new([
@@ -51,18 +48,38 @@ pub(super) fn blueprint(scene: &SceneGeometry) -> Blueprint {
                 .into(),
         ])
         .into(),
-        ts("Joints q / q_d (rad; m for a slider)", "signals/joints"),
-        ts(
-            "Stiffness K_d (N·m/rad; N/m for a slider)",
-            "signals/stiffness",
-        ),
-        ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
+        joints_view(),
+        stiffness_view(),
+        torques_view(),
         events_row(),
     ])
     .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
     let scene = scene_views("", &scene.focus);
     let root = Horizontal::new([scene, right.into()]).with_column_shares([0.45, 0.55]);
     finish(root.into())
+}
+
+/// A time-series view of the entities under `origin`.
+fn ts(name: &str, origin: &str) -> ContainerLike {
+    TimeSeriesView::new(name).with_origin(origin).into()
+}
+
+/// The robot's joints q / q_d, shared by both blueprints.
+fn joints_view() -> ContainerLike {
+    ts("Joints q / q_d (rad; m for a slider)", "signals/joints")
+}
+
+/// The robot's stiffness K_d.
+fn stiffness_view() -> ContainerLike {
+    ts(
+        "Stiffness K_d (N·m/rad; N/m for a slider)",
+        "signals/stiffness",
+    )
+}
+
+/// The robot's torques τ_ff / τ.
+fn torques_view() -> ContainerLike {
+    ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque")
 }
 
 fn spikes_view() -> ContainerLike {
@@ -73,9 +90,6 @@ fn spikes_view() -> ContainerLike {
 
 /// The event log beside one tab each for T_AC and the saturation count.
 fn events_row() -> ContainerLike {
-    let ts = |name: &str, origin: &str| -> ContainerLike {
-        TimeSeriesView::new(name).with_origin(origin).into()
-    };
     Horizontal::new([
         TextLogView::new("Events").with_origin(ENTITY_EVENTS).into(),
         Tabs::new([
@@ -94,9 +108,6 @@ fn events_row() -> ContainerLike {
 /// first patch's contact signals (the robot's `signals/contact`, which are that patch's),
 /// and the patches' class plot beside the robot's.
 fn skin_blueprint(scene: &SceneGeometry) -> Blueprint {
-    let ts = |name: &str, origin: &str| -> ContainerLike {
-        TimeSeriesView::new(name).with_origin(origin).into()
-    };
     let first = scene.patches.first().map_or("first", |p| p.name.as_str());
     let contact = |what: &str, unit: &str, origin: &str| {
         ts(&format!("Contact {what}, {first} patch ({unit})"), origin)
@@ -123,12 +134,9 @@ fn skin_blueprint(scene: &SceneGeometry) -> Blueprint {
             ts("Skin patches: class (1 = I … 4 = IV)", ENTITY_PATCH_CLASS),
         ])
         .into(),
-        ts("Joints q / q_d (rad; m for a slider)", "signals/joints"),
-        ts(
-            "Stiffness K_d (N·m/rad; N/m for a slider)",
-            "signals/stiffness",
-        ),
-        ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
+        joints_view(),
+        stiffness_view(),
+        torques_view(),
         events_row(),
     ])
     .with_row_shares([1.0, 1.0, 0.8, 1.0, 1.0, 1.0, 1.0]);
