@@ -25,8 +25,6 @@ pub struct Prepared {
     pub(crate) q_task: Vec<f64>,
     /// The geom ids of each tissue patch (`robot.patches` order; one for the fingertip).
     pub(crate) patch_geoms: Vec<Vec<usize>>,
-    /// The Hertz radius of each geom (None: not a sphere, capsule, cylinder or ellipsoid).
-    pub(crate) geom_radius_m: Vec<Option<f64>>,
 }
 
 /// Failure to prepare a run: bad input (exit 2).
@@ -120,9 +118,6 @@ impl Prepared {
         };
         Ok(Self {
             patch_geoms: sensor.patch_geoms(),
-            geom_radius_m: (0..model.ngeom())
-                .map(|g| sensor.geom_radius_m(g))
-                .collect(),
             joint_names: r.joints.clone(),
             scenario: sc,
             origin_name: file,
@@ -182,7 +177,7 @@ impl Prepared {
                 let list: Vec<String> = geoms
                     .iter()
                     .map(|&g| {
-                        let radius = self.geom_radius_m[g].map_or_else(
+                        let radius = crate::sense::hertz_radius_of(m, g).map_or_else(
                             || "no radius".to_owned(),
                             |r| format!("r {:.1} mm", r * 1e3),
                         );

@@ -84,7 +84,9 @@ pub struct TissueSensor {
     pub gravity: Vec<f64>,
 }
 
-fn natural_radius(model: &Model, g: usize) -> Option<f64> {
+/// The radius the Hertz law takes for geom `g`: spheres, capsules and cylinders their radius,
+/// ellipsoids their smallest semi-axis, m; other shapes have none.
+pub fn hertz_radius_of(model: &Model, g: usize) -> Option<f64> {
     let size = model.geom_size(g);
     match model.geom_type(g) {
         GeomType::Sphere | GeomType::Capsule | GeomType::Cylinder => Some(size[0]),
@@ -148,7 +150,7 @@ impl TissueSensor {
                         ),
                     )),
                     _ => {
-                        if natural_radius(model, g).is_none() {
+                        if hertz_radius_of(model, g).is_none() {
                             return Err(ScenarioError::new(
                                 file,
                                 path,
@@ -209,7 +211,7 @@ impl TissueSensor {
         default_object_radius_m: f64,
     ) -> Result<Self, ScenarioError> {
         let ngeom = model.ngeom();
-        let geom_radius_m = (0..ngeom).map(|g| natural_radius(model, g)).collect();
+        let geom_radius_m = (0..ngeom).map(|g| hertz_radius_of(model, g)).collect();
         let nv = model.nv();
         let n = dofs.len();
         Ok(Self {
@@ -244,12 +246,6 @@ impl TissueSensor {
             }
         }
         out
-    }
-
-    /// The radius the Hertz law takes for geom `g` (spheres, capsules and cylinders: their
-    /// radius; ellipsoids: the smallest semi-axis), m.
-    pub fn geom_radius_m(&self, g: usize) -> Option<f64> {
-        self.geom_radius_m.get(g).copied().flatten()
     }
 
     /// Read contacts, J_c, M and τ_G after `mj_step1`.

@@ -110,7 +110,8 @@ impl LoopState {
     }
 
     /// After `mj_step2` with `robot.patches`: each contact's and patch's force and stress.
-    /// The record's leading depth, force and stress, and its contact, are the first patch's.
+    /// The record's leading force and stress are the first patch's ([`LoopState::record`]
+    /// takes its contact from `skin_contacts`).
     pub(super) fn measure_skin(&mut self, sensor: &TissueSensor, data: &Data) {
         let n = self.n_contacts;
         if self.skin_contacts.len() < n {
@@ -126,8 +127,6 @@ impl LoopState {
         self.n_skin = n;
         let first = self.patch_readings.first().copied().unwrap_or_default();
         self.measured = (first.force_n, first.stress_pa);
-        let deepest = self.skin_contacts[..n].iter().find(|c| c.patch == 0);
-        self.force_in_world = deepest.map_or([0.0; 3], |c| c.force_in_world);
     }
 
     /// Divergence: a MuJoCo warning that means the simulated state or the commanded law is
