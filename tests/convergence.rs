@@ -30,10 +30,10 @@ impl Recorder for Columns {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         self.t.push(r.t_s);
         self.depth.push(r.depth_m);
-        self.p.push(r.p_sigma);
-        self.r.push(r.r_delta);
-        self.r_v.push(r.r_v);
-        self.xi.push(r.xi);
+        self.p.push(r.spikes[arns_core::Channel::P]);
+        self.r.push(r.spikes[arns_core::Channel::R]);
+        self.r_v.push(r.spikes[arns_core::Channel::Rv]);
+        self.xi.push(r.spikes[arns_core::Channel::Xi]);
         self.tau_ff.push(r.tau_ff[0]);
         Ok(())
     }

@@ -612,16 +612,15 @@ fn fuzz_nervous(name: &str, n_cases: u32) {
     // this test needs no direct `nalgebra` dependency (closures infer the type).
     let sensor = harness::sense::TissueSensor::new(
         &prep.model,
-        &prep.scenario.robot.tissue_geoms,
+        prep.patches(),
         (0..prep.n_joints()).collect(),
         0.1,
-        name,
-    )
-    .expect("sensor");
+    );
     let n = prep.n_joints();
     let cfg: ArnsConfig = prep.scenario.arns.clone();
     let dt = prep.scenario.timestep_s;
-    let (jac0, mass0) = (sensor.jacobian.clone(), sensor.mass.clone());
+    let jac0 = harness::controller::ContactStimulus::new(0, n).jacobian;
+    let mass0 = sensor.mass.clone();
     let limits: Vec<f64> = (0..n).map(|j| cfg.control.torque_limit_nm.get(j)).collect();
     let d_iv: Vec<f64> = (0..n)
         .map(|j| cfg.control.class_iv_damping_nm_s_per_rad.get(j))

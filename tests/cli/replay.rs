@@ -693,7 +693,13 @@ fn run_skin(name: &str) -> SkinRun {
                 r.t_s,
                 classes,
                 r.pain_class.as_number(),
-                [r.r_delta, r.r_eff, r.r_v, r.p_sigma, r.xi],
+                [
+                    r.spikes[arns_core::Channel::R],
+                    r.r_eff,
+                    r.spikes[arns_core::Channel::Rv],
+                    r.spikes[arns_core::Channel::P],
+                    r.spikes[arns_core::Channel::Xi],
+                ],
             )
         };
         let mut depth = vec![0.0; n];

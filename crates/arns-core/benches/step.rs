@@ -80,7 +80,7 @@ fn bench(c: &mut Criterion) {
         eprintln!(
             "after {steps} contact steps: class {:?}, ΔR stack length {}",
             base.output().pain,
-            base.perception().encoder().stack().len()
+            base.encoder().stack().len()
         );
         // Time only `step` calls; every 1000 steps restart from a clone of the warmed state
         // (untimed), so the measured state stays within [steps, steps + 1000) contact steps.

@@ -58,4 +58,5 @@ pub use config::{ArnsConfig, ConfigError, EffectiveDepthReading, PerJoint, Tissu
 pub use control::k_tau_from_maxima;
 pub use interpretation::{PainClass, ThermalClass};
 pub use nervous::{Fault, Nervous, Output, Perception, PerceptionOutput, RobotState, Stimulus};
+pub use skin::{Felt, Overflow, PatchSpec, Skin, SkinContact, SkinPerception};
 pub use spiking::{Channel, SpikeState};

@@ -1,25 +1,31 @@
-//! The composed aRNS step: tissue → spiking → interpretation → control.
+//! The paper's single contact: tissue → spiking → interpretation → control.
 //!
 //! [`Perception`] is tissue + spiking + interpretation (for sensor replay, no controller);
-//! [`Nervous`] is Perception + [`PainController`].
+//! [`Nervous`] is Perception + [`PainController`](crate::control::PainController). Both are
+//! the skin pipeline of [`crate::skin`] with one patch of one contact slot (the fingertip):
+//! this module keeps the paper's one-stimulus interface ([`Stimulus`]), the input checks
+//! every pipeline shares, and the [`Output`] of a step.
 //!
 //! # Safe state on faults
-//! Every input is checked before use. A non-finite or out-of-range value (depth < 0, radius
-//! ≤ 0, non-finite q, q̇, τ_G, M or T_AC, a wrong length, u_c not ≈ unit while in contact,
-//! M not SPD) yields `Output::fault = Some(..)` for that step, does not touch the spiking or
-//! adaptation state, **latches pain class IV** (a nervous system that cannot feel must not
-//! act; leave it with [`Nervous::reset`]) and commands the passive torque
-//! τ = τ_G − D_IV q̇ with finite fallbacks (non-finite or missing τ_G,j / q̇_j count as 0, so
-//! with a non-finite τ_G and q̇ the torque is 0). Torques are always finite and saturated.
+//! Every input is checked before use ([`Skin::step`](crate::skin::Skin::step)): a
+//! non-finite or out-of-range value (depth < 0, radius ≤ 0, non-finite q, q̇, τ_G, M or
+//! T_AC, a wrong length, u_c not ≈ unit, M not SPD) yields `Output::fault = Some(..)` for
+//! that step, does not touch the spiking or adaptation state, **latches pain class IV** (a
+//! nervous system that cannot feel must not act; leave it with [`Nervous::reset`]) and
+//! commands the passive torque τ = τ_G − D_IV q̇ with finite fallbacks (non-finite or
+//! missing τ_G,j / q̇_j count as 0, so with a non-finite τ_G and q̇ the torque is 0).
+//! Torques are always finite and saturated. Without contact (`in_contact` false, or a
+//! depth of exactly 0 for [`Perception`]) there is no contact to check: its depth, radius,
+//! u_c and J_c are not read.
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use thiserror::Error;
 
 use crate::config::{ArnsConfig, ConfigError};
-use crate::control::{ContactDrive, ControlInput, PainController};
-use crate::interpretation::{PainClass, PainInterpreter, ThermalClass, ThermalMonitor};
-use crate::spiking::{SpikeEncoder, SpikeState};
-use crate::tissue::Tissue;
+use crate::control::PainController;
+use crate::interpretation::{PainClass, ThermalClass};
+use crate::skin::{Felt, Overflow, PatchSpec, Skin, SkinContact, SkinPerception};
+use crate::spiking::SpikeState;
 
 /// An input fault (see the module doc for the resulting safe state).
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
@@ -128,9 +134,13 @@ pub struct Output {
     pub saturated: u32,
     /// Input fault of this step, if any.
     pub fault: Option<Fault>,
-    /// Class of each tissue patch of a whole-arm skin ([`crate::skin::Skin`], in its patch
-    /// order); empty for the one fingertip of [`Nervous`].
+    /// Class of each tissue patch ([`crate::skin::Skin`]'s patch order; one for the
+    /// fingertip of [`Nervous`]); empty for a controller without patches.
     pub patch_classes: Vec<PainClass>,
+    /// Contacts each patch could not feel ([`Overflow`]), in the same order.
+    pub overflow: Vec<Overflow>,
+    /// What each contact slot felt this step, patch by patch, slot by slot.
+    pub felt: Vec<Felt>,
 }
 
 impl Output {
@@ -151,12 +161,10 @@ impl Output {
             saturated: 0,
             fault: None,
             patch_classes: Vec::new(),
+            overflow: Vec::new(),
+            felt: Vec::new(),
         }
     }
-}
-
-fn check_stimulus(depth_m: f64, radius_m: f64, t_ac: f64) -> Option<Fault> {
-    check_touch(depth_m, radius_m).or_else(|| check_t_ac(t_ac))
 }
 
 /// The depth (≥ 0) and object radius (> 0) of a touch.
@@ -206,23 +214,14 @@ pub(crate) fn check_contact(u_c: &Vector3<f64>, j_c: &DMatrix<f64>) -> Option<Fa
         })
 }
 
-/// The robot-state checks of a step, in the order faults are reported: sizes (q, q̇, τ_G, M,
-/// then `jacobian` if given), rows, then finiteness of q, q̇, τ_G, M.
-pub(crate) fn check_robot_state(
-    n: usize,
-    robot: &RobotState<'_>,
-    jacobian: Option<&DMatrix<f64>>,
-) -> Option<Fault> {
+/// The robot-state checks of a step, in the order faults are reported: sizes (q, q̇, τ_G, M),
+/// rows, then finiteness of q, q̇, τ_G, M.
+pub(crate) fn check_robot_state(n: usize, robot: &RobotState<'_>) -> Option<Fault> {
     let dims = [
         ("robot.q", robot.q.len(), n),
         ("robot.qdot", robot.qdot.len(), n),
         ("robot.gravity_torque", robot.gravity_torque.len(), n),
         ("robot.mass", robot.mass.len(), n * n),
-        (
-            "stimulus.contact_jacobian",
-            jacobian.map_or(3 * n, |j| j.len()),
-            3 * n,
-        ),
     ];
     for (field, got, expected) in dims {
         if got != expected {
@@ -233,9 +232,9 @@ pub(crate) fn check_robot_state(
             });
         }
     }
-    if robot.mass.nrows() != n || jacobian.is_some_and(|j| j.nrows() != 3) {
+    if robot.mass.nrows() != n {
         return Some(Fault::Dimension {
-            field: "robot.mass / stimulus.contact_jacobian rows",
+            field: "robot.mass rows",
             got: robot.mass.nrows(),
             expected: n,
         });
@@ -258,105 +257,100 @@ pub(crate) fn check_robot_state(
     None
 }
 
-/// Tissue + spiking + interpretation, no control (for sensor replay).
+/// Tissue + spiking + interpretation, no control (for sensor replay): one patch of one
+/// contact slot of [`SkinPerception`].
 ///
 /// Without a controller, "full recovery" for the return to class I means s = 0; the thermal
 /// class recovers on its own hold timer.
 #[derive(Debug, Clone)]
 pub struct Perception {
-    tissue: Tissue,
-    encoder: SpikeEncoder,
-    pain: PainInterpreter,
-    thermal: ThermalMonitor,
+    skin: SkinPerception,
+    /// J_c of the replayed contact (perception does not read it).
+    no_jacobian: DMatrix<f64>,
+}
+
+/// The contact of a one-slot stimulus (key 0: one contact, whatever touches).
+fn one_contact<'a>(
+    depth_m: f64,
+    object_radius_m: f64,
+    u_c: Vector3<f64>,
+    j_c: &'a DMatrix<f64>,
+) -> SkinContact<'a> {
+    SkinContact {
+        patch: 0,
+        key: 0,
+        depth_m,
+        object_radius_m,
+        u_c,
+        j_c,
+    }
 }
 
 impl Perception {
     /// Validates `cfg` (for `n_joints`) and builds a quiet perception with step `dt_s` (s).
     pub fn new(cfg: &ArnsConfig, n_joints: usize, dt_s: f64) -> Result<Self, ConfigError> {
-        cfg.validate(n_joints)?;
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(ConfigError::invalid("dt_s", dt_s, "finite and > 0"));
-        }
-        Ok(Self::build(cfg, dt_s))
-    }
-
-    fn build(cfg: &ArnsConfig, dt_s: f64) -> Self {
-        Perception {
-            tissue: Tissue::new(&cfg.tissue),
-            encoder: SpikeEncoder::new(&cfg.spiking, dt_s),
-            pain: PainInterpreter::new(&cfg.interpretation),
-            thermal: ThermalMonitor::new(&cfg.thermal, dt_s),
-        }
+        // The patch is `cfg`'s own: its errors are `cfg`'s, with their paths.
+        let skin = SkinPerception::new(cfg, &[PatchSpec::of(cfg, 1)], n_joints, dt_s)?;
+        Ok(Perception {
+            skin,
+            no_jacobian: DMatrix::zeros(3, n_joints),
+        })
     }
 
     /// The tissue model.
-    pub fn tissue(&self) -> &Tissue {
-        &self.tissue
+    pub fn tissue(&self) -> &crate::tissue::Tissue {
+        self.skin.patches()[0].tissue()
     }
 
     /// The spike encoder (stack inspection).
-    pub fn encoder(&self) -> &SpikeEncoder {
-        &self.encoder
+    pub fn encoder(&self) -> &crate::spiking::SpikeEncoder {
+        self.skin.patches()[0].slots()[0].encoder()
     }
 
-    /// One step from a depth (m), an object radius (m) and a T_AC sample (counts).
+    /// The skin perception it runs (one patch, one slot).
+    pub fn skin(&self) -> &SkinPerception {
+        &self.skin
+    }
+
+    /// One step from a depth (m; a depth of exactly 0 is no contact), an object radius (m)
+    /// and a T_AC sample (counts).
     pub fn step(
         &mut self,
         depth_m: f64,
         object_radius_m: f64,
         t_ac_counts: f64,
     ) -> PerceptionOutput {
-        self.step_with(depth_m, object_radius_m, t_ac_counts, |s| s.is_zero())
-    }
-
-    fn step_with(
-        &mut self,
-        depth_m: f64,
-        object_radius_m: f64,
-        t_ac_counts: f64,
-        recovered: impl FnOnce(&SpikeState) -> bool,
-    ) -> PerceptionOutput {
-        let fault = check_stimulus(depth_m, object_radius_m, t_ac_counts);
-        if fault.is_some() {
-            self.pain.force_severe();
-            return PerceptionOutput {
-                spikes: self.encoder.state(),
-                r_eff: self.encoder.r_eff(),
-                pain: self.pain.class(),
-                thermal: self.thermal.class(),
-                fault,
-            };
-        }
-        let s = self.encoder.step(&self.tissue, depth_m, object_radius_m);
-        let rec = recovered(&s);
-        let pain = self.pain.update(&s, rec);
-        let thermal = self.thermal.update(t_ac_counts);
+        let c = one_contact(depth_m, object_radius_m, Vector3::x(), &self.no_jacobian);
+        let contact = (depth_m != 0.0).then_some(c);
+        let fault = self.skin.check(contact, t_ac_counts);
+        let pain = match fault {
+            Some(_) => {
+                self.skin.force_severe();
+                self.skin.class()
+            }
+            None => self.skin.sense(contact, t_ac_counts, true),
+        };
+        let (spikes, r_eff) = self.skin.loudest();
         PerceptionOutput {
-            spikes: s,
-            r_eff: self.encoder.r_eff(),
+            spikes,
+            r_eff,
             pain,
-            thermal,
-            fault: None,
+            thermal: self.skin.thermal(),
+            fault,
         }
     }
 
     /// Human reset of the pain class (IV → I) and of the thermal class.
     pub fn reset(&mut self) {
-        self.pain.reset();
-        self.thermal.reset();
+        self.skin.reset();
     }
 }
 
-/// The full aRNS: Perception + pain-based impedance controller.
+/// The full aRNS of one contact: a [`Skin`] of one patch with one slot.
 #[derive(Debug, Clone)]
 pub struct Nervous {
     cfg: ArnsConfig,
-    n: usize,
-    perception: Perception,
-    controller: PainController,
-    /// s of the previous controller step (f_p pairs r_v with p, r and ξ at the same instant).
-    prev_s: SpikeState,
-    out: Output,
+    skin: Skin,
 }
 
 impl Nervous {
@@ -368,7 +362,7 @@ impl Nervous {
         q_task: &[f64],
         dt_s: f64,
     ) -> Result<Self, ConfigError> {
-        let perception = Perception::new(cfg, n_joints, dt_s)?;
+        cfg.validate(n_joints)?;
         if q_task.len() != n_joints {
             return Err(ConfigError::Length {
                 path: "q_task".into(),
@@ -376,17 +370,10 @@ impl Nervous {
                 expected: n_joints,
             });
         }
-        if let Some((j, v)) = q_task.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(ConfigError::invalid(format!("q_task[{j}]"), v, "finite"));
-        }
-        let controller = PainController::new(cfg, q_task, dt_s);
+        let skin = Skin::new(cfg, &[PatchSpec::of(cfg, 1)], q_task, dt_s)?;
         Ok(Nervous {
             cfg: cfg.clone(),
-            n: n_joints,
-            perception,
-            out: Output::at_rest(DVector::from_column_slice(q_task), controller.k_d().clone()),
-            controller,
-            prev_s: SpikeState::ZERO,
+            skin,
         })
     }
 
@@ -397,115 +384,39 @@ impl Nervous {
 
     /// The output of the latest step.
     pub fn output(&self) -> &Output {
-        &self.out
+        self.skin.output()
     }
 
     /// The controller (state inspection).
     pub fn controller(&self) -> &PainController {
-        &self.controller
+        self.skin.controller()
     }
 
-    /// The perception part (state inspection).
-    pub fn perception(&self) -> &Perception {
-        &self.perception
+    /// The skin it runs (one patch, one slot; state inspection).
+    pub fn skin(&self) -> &Skin {
+        &self.skin
+    }
+
+    /// The spike encoder of its one contact slot (stack inspection).
+    pub fn encoder(&self) -> &crate::spiking::SpikeEncoder {
+        self.skin.patches()[0].slots()[0].encoder()
     }
 
     /// Human reset (leaves class IV): class I, adaptations back at the task, thermal Normal.
     /// The tissue/spiking memory (ξ, ΔR) is physical and kept.
     pub fn reset(&mut self) {
-        self.perception.reset();
-        self.controller.reset();
-    }
-
-    fn check_robot(&self, stim: &Stimulus<'_>, robot: &RobotState<'_>) -> Option<Fault> {
-        if let Some(f) = check_robot_state(self.n, robot, Some(stim.contact_jacobian)) {
-            return Some(f);
-        }
-        if stim.in_contact {
-            return check_contact(&stim.u_c, stim.contact_jacobian);
-        }
-        None
-    }
-
-    fn safe_state(&mut self, robot: &RobotState<'_>, fault: Fault) {
-        self.perception.pain.force_severe();
-        self.out.saturated = self
-            .controller
-            .passive_torque(robot.qdot, robot.gravity_torque);
-        self.out.pain = PainClass::IV;
-        self.out.fault = Some(fault);
-        self.copy_controller_out();
-    }
-
-    fn copy_controller_out(&mut self) {
-        self.out.q_d.copy_from(self.controller.q_d());
-        self.out.k_d.copy_from(self.controller.k_d());
-        self.out.tau_ff.copy_from(self.controller.tau_ff());
-        self.out.tau.copy_from(self.controller.tau());
+        self.skin.reset();
     }
 
     /// One control step T_s: returns the output (valid until the next call).
     pub fn step(&mut self, stim: &Stimulus<'_>, robot: &RobotState<'_>) -> &Output {
-        let fault = check_stimulus(stim.depth_m, stim.object_radius_m, stim.t_ac_counts)
-            .or_else(|| self.check_robot(stim, robot));
-        if let Some(f) = fault {
-            self.safe_state(robot, f);
-            return &self.out;
-        }
-        let ctrl_recovered = self.controller.fully_recovered();
-        let p =
-            self.perception
-                .step_with(stim.depth_m, stim.object_radius_m, stim.t_ac_counts, |s| {
-                    ctrl_recovered && s.is_zero()
-                });
-        self.out.spikes = p.spikes;
-        self.out.r_eff = p.r_eff;
-        self.out.pain = p.pain;
-        self.out.thermal = p.thermal;
-        self.out.fault = None;
-        if p.pain == PainClass::IV {
-            // M is not used by the passive law, but an invalid M is still reported.
-            if self.controller.check_mass(robot.mass).is_err() {
-                self.safe_state(robot, Fault::MassNotSpd);
-                return &self.out;
-            }
-            self.out.saturated = self
-                .controller
-                .passive_torque(robot.qdot, robot.gravity_torque);
-            self.copy_controller_out();
-            return &self.out;
-        }
-        let u = stim.u_c;
-        let u_c = if stim.in_contact {
-            u / u.norm()
-        } else {
-            Vector3::zeros()
-        };
-        let contacts = [ContactDrive {
-            s: p.spikes,
-            s_prev: self.prev_s,
-            in_contact: stim.in_contact,
-            u_c,
-            j_c: stim.contact_jacobian,
-        }];
-        self.prev_s = p.spikes;
-        let inp = ControlInput {
-            contacts: &contacts,
-            class: p.pain,
-            thermal: p.thermal,
-            thermal_entered: self.perception.thermal.just_entered(),
-            q: robot.q,
-            qdot: robot.qdot,
-            mass: robot.mass,
-            gravity: robot.gravity_torque,
-        };
-        match self.controller.step(&inp) {
-            Ok(sat) => {
-                self.out.saturated = sat;
-                self.copy_controller_out();
-            }
-            Err(_) => self.safe_state(robot, Fault::MassNotSpd),
-        }
-        &self.out
+        let c = one_contact(
+            stim.depth_m,
+            stim.object_radius_m,
+            stim.u_c,
+            stim.contact_jacobian,
+        );
+        self.skin
+            .step(stim.in_contact.then_some(c), stim.t_ac_counts, robot)
     }
 }

@@ -16,9 +16,16 @@
 //!   and is free again once it is quiet (s = 0, nothing firing, stack empty). A contact that
 //!   slides from one patch onto another is a new contact on the second patch (its key there
 //!   is new), while its slot on the first decays.
-//! - **Overflow.** New contacts take free slots deepest first; when a patch's pool is full
-//!   the shallowest new contacts are not felt and are counted ([`Skin::overflowed`]), and
-//!   contacts already holding a slot keep it (their state is not cut short).
+//! - **Overflow.** New contacts take free slots deepest first. When no slot is free, a new
+//!   contact takes over a *released* slot (one whose contact is no longer reported and
+//!   still decays), and goes on from its tissue memory (ξ, ΔR stack): the patch is one piece
+//!   of tissue, and a patch that could not feel a new contact while an old one's memory
+//!   fades would be numb exactly when it is touched again. (With one slot this is the
+//!   paper's single fingertip: one encoder whatever touches it.) Contacts already reported
+//!   keep their slot (their state is not cut short). Only contacts beyond `max_contacts`
+//!   *at once* are not felt: the shallowest new ones; they are counted per patch
+//!   ([`Patch::overflow`]: distinct contacts, counted once per unbroken run of steps unfelt,
+//!   and steps with any).
 //! - **Classes.** Each slot's spiking state gives an instantaneous level (its patch's
 //!   thresholds); a patch's class is a [`ReflexGraph`] driven by its worst slot and returns to
 //!   I once all its slots are quiet. The robot class is a [`ReflexGraph`] driven by the worst
@@ -28,8 +35,13 @@
 //! - **Control.** Every slot in contact is a [`ContactDrive`] of the one [`PainController`]
 //!   (see its "Several contacts" doc); the robot class selects the gains.
 //!
-//! With one patch and one contact key, [`Skin`] gives [`crate::Nervous`]'s output bit for bit
-//! (tested).
+//! [`SkinPerception`] is the part without the controller (tissue → spiking → interpretation
+//! for every patch, the robot class, the thermal class): sensor replay and
+//! [`crate::Perception`] use it. [`crate::Nervous`] is a [`Skin`] of one patch with one slot,
+//! the paper's fingertip. Every input check, the safe state on a fault and the class-IV
+//! branch are written once, here.
+
+use std::borrow::Borrow;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -38,8 +50,10 @@ use crate::control::{ContactDrive, ControlInput, PainController};
 use crate::interpretation::{
     PainClass, PainInterpreter, ReflexGraph, ThermalClass, ThermalMonitor,
 };
-use crate::nervous::{check_contact, check_t_ac, check_touch, Fault, RobotState};
-use crate::spiking::{SpikeEncoder, SpikeState};
+use crate::nervous::{
+    check_contact, check_robot_state, check_t_ac, check_touch, Fault, Output, RobotState,
+};
+use crate::spiking::{Channel, SpikeEncoder, SpikeState};
 use crate::tissue::Tissue;
 
 /// One tissue patch: its own tissue, spiking model and thresholds, and its contact pool.
@@ -56,6 +70,17 @@ pub struct PatchSpec {
 }
 
 impl PatchSpec {
+    /// The patch of `robot`'s own tissue, spiking model and thresholds, with `max_contacts`
+    /// slots (the paper's fingertip: 1).
+    pub fn of(robot: &ArnsConfig, max_contacts: usize) -> Self {
+        PatchSpec {
+            tissue: robot.tissue.clone(),
+            spiking: robot.spiking.clone(),
+            interpretation: robot.interpretation.clone(),
+            max_contacts,
+        }
+    }
+
     /// The configuration the patch's slots run with: `robot`'s, with the patch's tissue,
     /// spiking model and thresholds.
     pub fn config(&self, robot: &ArnsConfig) -> ArnsConfig {
@@ -82,6 +107,21 @@ pub struct SkinContact<'a> {
     pub u_c: Vector3<f64>,
     /// 3×n translational Jacobian of the contact point.
     pub j_c: &'a DMatrix<f64>,
+}
+
+/// What a patch's slot felt in a step: the contact it holds and the stimulus it was stepped
+/// with. Enough to feed the same contacts again ([`SkinPerception::sense`]) and get the same
+/// slots, spikes and classes: held contacts keep their slot, new ones take the same free
+/// slots in the same (deepest-first) order, and contacts that were not felt did not change
+/// any slot.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Felt {
+    /// The contact key reported into the slot this step (`None`: no contact reported).
+    pub key: Option<u64>,
+    /// Its penetration depth, m (0 without a contact).
+    pub depth_m: f64,
+    /// Its object radius, m (0 without a contact).
+    pub object_radius_m: f64,
 }
 
 /// One slot of a patch's pool.
@@ -111,6 +151,22 @@ impl Slot {
     pub fn spikes(&self) -> SpikeState {
         self.encoder.state()
     }
+    /// Its spike encoder (stack inspection).
+    pub fn encoder(&self) -> &SpikeEncoder {
+        &self.encoder
+    }
+    /// What it felt this step.
+    pub fn felt(&self) -> Felt {
+        if self.in_contact {
+            Felt {
+                key: self.key,
+                depth_m: self.depth_m,
+                object_radius_m: self.radius_m,
+            }
+        } else {
+            Felt::default()
+        }
+    }
     fn take(&mut self, c: &SkinContact<'_>) {
         self.seen = true;
         self.depth_m = c.depth_m;
@@ -127,6 +183,25 @@ impl Slot {
             && self.encoder.r_eff() == 0.0
             && self.encoder.stack().is_empty()
     }
+    /// The order in which the record's spiking state is chosen across slots: the largest
+    /// p(σ) (the switching channel), then the largest ξ (a contact's memory after it
+    /// ended), then r.
+    fn loudness(&self) -> (f64, f64, f64) {
+        let s = self.encoder.state();
+        (s[Channel::P], s[Channel::Xi], s[Channel::R])
+    }
+}
+
+/// Contacts a patch could not feel because more than `max_contacts` touched it at once.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Overflow {
+    /// Contacts not felt in the latest step.
+    pub now: u32,
+    /// Distinct contacts not felt since the start: a contact counts once for each unbroken
+    /// run of steps in which it was reported and not felt.
+    pub contacts: u64,
+    /// Steps in which at least one contact was not felt.
+    pub steps: u64,
 }
 
 /// A patch's state.
@@ -137,7 +212,10 @@ pub struct Patch {
     levels: PainInterpreter,
     graph: ReflexGraph,
     slots: Vec<Slot>,
-    overflowed: u64,
+    overflow: Overflow,
+    /// Keys not felt in the previous step and in this one (capacity kept across steps).
+    unfelt: Vec<u64>,
+    unfelt_now: Vec<u64>,
 }
 
 impl Patch {
@@ -149,32 +227,45 @@ impl Patch {
     pub fn slots(&self) -> &[Slot] {
         &self.slots
     }
+    /// Its tissue.
+    pub fn tissue(&self) -> &Tissue {
+        &self.tissue
+    }
+    /// Contacts it could not feel ([`Overflow`]).
+    pub fn overflow(&self) -> Overflow {
+        self.overflow
+    }
+
+    fn overflowed(&mut self, key: u64) {
+        self.overflow.now += 1;
+        if !self.unfelt.contains(&key) {
+            self.overflow.contacts += 1;
+        }
+        self.unfelt_now.push(key);
+    }
 }
 
-/// The whole skin and its controller (see the module docs).
+/// Tissue → spiking → interpretation for every patch, the robot class across patches and
+/// the thermal class: the skin without its controller (see the module docs).
 #[derive(Debug, Clone)]
-pub struct Skin {
+pub struct SkinPerception {
     n: usize,
     patches: Vec<Patch>,
     robot: ReflexGraph,
     thermal: ThermalMonitor,
-    controller: PainController,
-    drives: usize,
-    saturated: u32,
-    fault: Option<Fault>,
 }
 
-impl Skin {
-    /// A quiet skin at rest holding `q_task`: `robot` gives the controller and the thermal
-    /// channel (its tissue, spiking and thresholds are not used), `patches` the patches.
+impl SkinPerception {
+    /// Quiet patches for a robot of `n_joints` joints (the column count of every J_c),
+    /// stepping every `dt_s` s: `robot` gives the thermal channel, `patches` the patches.
+    /// Errors name `patches[i].<path>`.
     pub fn new(
         robot: &ArnsConfig,
         patches: &[PatchSpec],
-        q_task: &[f64],
+        n_joints: usize,
         dt_s: f64,
     ) -> Result<Self, ConfigError> {
-        let n = q_task.len();
-        robot.validate(n)?;
+        robot.validate(n_joints)?;
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ConfigError::invalid("dt_s", dt_s, "finite and > 0"));
         }
@@ -191,7 +282,7 @@ impl Skin {
                 ));
             }
             p.config(robot)
-                .validate(n)
+                .validate(n_joints)
                 .map_err(|e| e.within(&format!("patches[{i}]")))?;
             let slot = Slot {
                 encoder: SpikeEncoder::new(&p.spiking, dt_s),
@@ -202,29 +293,27 @@ impl Skin {
                 radius_m: 1.0,
                 s_prev: SpikeState::ZERO,
                 u_c: Vector3::zeros(),
-                j_c: DMatrix::zeros(3, n),
+                j_c: DMatrix::zeros(3, n_joints),
             };
             built.push(Patch {
                 tissue: Tissue::new(&p.tissue),
                 levels: PainInterpreter::new(&p.interpretation),
                 graph: ReflexGraph::new(),
                 slots: vec![slot; p.max_contacts],
-                overflowed: 0,
+                overflow: Overflow::default(),
+                unfelt: Vec::with_capacity(UNFELT_CAPACITY),
+                unfelt_now: Vec::with_capacity(UNFELT_CAPACITY),
             });
         }
-        Ok(Skin {
-            n,
+        Ok(SkinPerception {
+            n: n_joints,
             patches: built,
             robot: ReflexGraph::new(),
             thermal: ThermalMonitor::new(&robot.thermal, dt_s),
-            controller: PainController::new(robot, q_task, dt_s),
-            drives: 0,
-            saturated: 0,
-            fault: None,
         })
     }
 
-    /// The patches, in [`Skin::new`]'s order.
+    /// The patches, in [`SkinPerception::new`]'s order.
     pub fn patches(&self) -> &[Patch] {
         &self.patches
     }
@@ -236,59 +325,89 @@ impl Skin {
     pub fn thermal(&self) -> ThermalClass {
         self.thermal.class()
     }
-    /// The controller (q_d, K_d, τ_ff, τ).
-    pub fn controller(&self) -> &PainController {
-        &self.controller
+    /// Whether the thermal class entered Hot in the latest step.
+    pub fn thermal_entered(&self) -> bool {
+        self.thermal.just_entered()
     }
-    /// Contacts of patch `p` not felt because its pool was full, since the start.
-    pub fn overflowed(&self, p: usize) -> u64 {
-        self.patches.get(p).map_or(0, |p| p.overflowed)
-    }
-    /// Contacts handed to the controller in the last step.
-    pub fn drives(&self) -> usize {
-        self.drives
-    }
-    /// Joints saturated in the last step.
-    pub fn saturated(&self) -> u32 {
-        self.saturated
-    }
-    /// The input fault of the last step, if any.
-    pub fn fault(&self) -> Option<Fault> {
-        self.fault
+    /// The joint count (columns of every J_c).
+    pub fn n_joints(&self) -> usize {
+        self.n
     }
 
-    /// Human reset (leaves class IV): every class back to I, the controller back at the
-    /// task, thermal Normal. The slots' tissue/spiking memory is physical and kept.
+    /// The spiking state and r_eff the record shows: those of the loudest slot
+    /// ([`Slot`]'s order: p(σ), then ξ, then r; the first such slot on a tie).
+    pub fn loudest(&self) -> (SpikeState, f64) {
+        let loudest = self
+            .patches
+            .iter()
+            .flat_map(|p| p.slots())
+            .fold(None::<&Slot>, |best, s| match best {
+                Some(b) if b.loudness() >= s.loudness() => Some(b),
+                _ => Some(s),
+            });
+        loudest.map_or((SpikeState::ZERO, 0.0), |s| (s.spikes(), s.r_eff()))
+    }
+
+    /// Human reset (leaves class IV): every class back to I, thermal Normal. The slots'
+    /// tissue/spiking memory is physical and kept.
     pub fn reset(&mut self) {
         self.robot.reset();
         for p in &mut self.patches {
             p.graph.reset();
         }
         self.thermal.reset();
-        self.controller.reset();
     }
 
-    /// One control step: this step's contacts, the T_AC sample and the robot state. Returns
-    /// the commanded torque (valid until the next call). An invalid input latches class IV
-    /// and commands the passive torque, as [`crate::Nervous`] does ([`Skin::fault`]).
-    pub fn step(
-        &mut self,
-        contacts: &[SkinContact<'_>],
-        t_ac_counts: f64,
-        robot: &RobotState<'_>,
-    ) -> &DVector<f64> {
-        self.drives = 0;
-        self.fault = self.check(contacts, t_ac_counts, robot);
-        if self.fault.is_some() {
-            self.robot.force_severe();
-            self.controller
-                .passive_torque(robot.qdot, robot.gravity_torque);
-            return self.controller.tau();
+    /// The first invalid input of a step, if any: for each contact its patch index, depth,
+    /// radius, J_c size, u_c and J_c, then T_AC.
+    pub fn check<'c, I>(&self, contacts: I, t_ac_counts: f64) -> Option<Fault>
+    where
+        I: IntoIterator,
+        I::Item: Borrow<SkinContact<'c>>,
+    {
+        for c in contacts {
+            let c = c.borrow();
+            if c.patch >= self.patches.len() {
+                return Some(Fault::Dimension {
+                    field: "contact.patch",
+                    got: c.patch,
+                    expected: self.patches.len(),
+                });
+            }
+            if let Some(f) = check_touch(c.depth_m, c.object_radius_m) {
+                return Some(f);
+            }
+            if c.j_c.nrows() != 3 || c.j_c.ncols() != self.n {
+                return Some(Fault::Dimension {
+                    field: "contact.j_c",
+                    got: c.j_c.len(),
+                    expected: 3 * self.n,
+                });
+            }
+            if let Some(f) = check_contact(&c.u_c, c.j_c) {
+                return Some(f);
+            }
         }
-        let ctrl_recovered = self.controller.fully_recovered();
-        self.assign(contacts);
-        // Perception per slot (every slot steps, a free one at depth 0, so that one contact
-        // key is Nervous's one encoder), class per patch.
+        check_t_ac(t_ac_counts)
+    }
+
+    /// The safe state's class: IV, latched.
+    pub fn force_severe(&mut self) {
+        self.robot.force_severe();
+    }
+
+    /// One step of valid inputs ([`SkinPerception::check`]): binds the contacts to slots,
+    /// steps every slot (a free or released one at depth 0), updates each patch's class, the
+    /// robot class (back to I only with `recovered`: the caller's own recovery, e.g. the
+    /// controller's adaptations back at nominal) and the thermal class. Returns the robot
+    /// class.
+    pub fn sense<'c, I>(&mut self, contacts: I, t_ac_counts: f64, recovered: bool) -> PainClass
+    where
+        I: IntoIterator,
+        I::IntoIter: Clone,
+        I::Item: Borrow<SkinContact<'c>>,
+    {
+        self.assign(contacts.into_iter());
         let mut worst = PainClass::I;
         let mut all_zero = true;
         for patch in &mut self.patches {
@@ -307,17 +426,229 @@ impl Skin {
             worst = worst.max(patch.graph.update(level, patch_zero));
             all_zero &= patch_zero;
         }
-        let class = self.robot.update(worst, ctrl_recovered && all_zero);
-        let thermal = self.thermal.update(t_ac_counts);
-        if class == PainClass::IV {
-            if self.controller.check_mass(robot.mass).is_err() {
-                self.fault = Some(Fault::MassNotSpd);
+        self.thermal.update(t_ac_counts);
+        self.robot.update(worst, recovered && all_zero)
+    }
+
+    /// Binds this step's contacts to slots (see the module docs: held keys keep their slot,
+    /// new ones take free slots deepest first, then released ones, the rest overflow).
+    fn assign<'c, I>(&mut self, contacts: I)
+    where
+        I: Iterator + Clone,
+        I::Item: Borrow<SkinContact<'c>>,
+    {
+        for p in &mut self.patches {
+            for slot in &mut p.slots {
+                slot.seen = false;
             }
-            self.controller
-                .passive_torque(robot.qdot, robot.gravity_torque);
-            return self.controller.tau();
+            p.overflow.now = 0;
+            std::mem::swap(&mut p.unfelt, &mut p.unfelt_now);
+            p.unfelt_now.clear();
         }
+        // Held keys (a key reported twice keeps its deeper report).
+        for c in contacts.clone() {
+            let c = c.borrow();
+            let patch = &mut self.patches[c.patch];
+            if let Some(slot) = patch.slots.iter_mut().find(|s| s.key == Some(c.key)) {
+                if !slot.seen || c.depth_m > slot.depth_m {
+                    slot.take(c);
+                }
+            }
+        }
+        // New keys, deepest first, into free slots, then into released ones.
+        for (pi, patch) in self.patches.iter_mut().enumerate() {
+            loop {
+                let slots = &patch.slots;
+                let held = |k: u64| slots.iter().any(|s| s.key == Some(k));
+                let new = contacts
+                    .clone()
+                    .filter(|c| c.borrow().patch == pi && !held(c.borrow().key));
+                let Some(c) = new.clone().fold(None::<SkinContact<'c>>, |best, c| {
+                    let c = *c.borrow();
+                    match best {
+                        Some(b) if b.depth_m >= c.depth_m => Some(b),
+                        _ => Some(c),
+                    }
+                }) else {
+                    break;
+                };
+                let slot = match patch.slots.iter().position(|s| s.key.is_none()) {
+                    Some(i) => Some(i),
+                    None => patch.slots.iter().position(|s| !s.seen),
+                };
+                match slot {
+                    Some(i) => {
+                        let slot = &mut patch.slots[i];
+                        slot.key = Some(c.key);
+                        slot.take(&c);
+                    }
+                    None => {
+                        // Every slot holds a contact of this step: the remaining new ones
+                        // are not felt.
+                        for c in contacts.clone() {
+                            let c = c.borrow();
+                            let held = patch.slots.iter().any(|s| s.key == Some(c.key));
+                            if c.patch == pi && !held {
+                                patch.overflowed(c.key);
+                            }
+                        }
+                        break;
+                    }
+                }
+            }
+            if patch.overflow.now > 0 {
+                patch.overflow.steps += 1;
+            }
+        }
+    }
+}
+
+/// Distinct unfelt contacts a patch tracks without allocating (more grow the list once).
+const UNFELT_CAPACITY: usize = 8;
+
+/// The whole skin and its controller (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Skin {
+    perception: SkinPerception,
+    controller: PainController,
+    drives: usize,
+    out: Output,
+}
+
+impl Skin {
+    /// A quiet skin at rest holding `q_task` (its length is the joint count n; finite):
+    /// `robot` gives the controller and the thermal channel (its tissue, spiking and
+    /// thresholds are not used), `patches` the patches.
+    pub fn new(
+        robot: &ArnsConfig,
+        patches: &[PatchSpec],
+        q_task: &[f64],
+        dt_s: f64,
+    ) -> Result<Self, ConfigError> {
+        let n = q_task.len();
+        let perception = SkinPerception::new(robot, patches, n, dt_s)?;
+        if let Some((j, v)) = q_task.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(ConfigError::invalid(format!("q_task[{j}]"), v, "finite"));
+        }
+        let controller = PainController::new(robot, q_task, dt_s);
+        let mut out = Output::at_rest(DVector::from_column_slice(q_task), controller.k_d().clone());
+        out.patch_classes = vec![PainClass::I; patches.len()];
+        out.overflow = vec![Overflow::default(); patches.len()];
+        out.felt = vec![Felt::default(); patches.iter().map(|p| p.max_contacts).sum()];
+        Ok(Skin {
+            perception,
+            controller,
+            drives: 0,
+            out,
+        })
+    }
+
+    /// The perception part: patches, slots, classes.
+    pub fn perception(&self) -> &SkinPerception {
+        &self.perception
+    }
+    /// The patches, in [`Skin::new`]'s order.
+    pub fn patches(&self) -> &[Patch] {
+        self.perception.patches()
+    }
+    /// The robot class.
+    pub fn class(&self) -> PainClass {
+        self.perception.class()
+    }
+    /// The thermal class.
+    pub fn thermal(&self) -> ThermalClass {
+        self.perception.thermal()
+    }
+    /// The controller (q_d, K_d, τ_ff, τ).
+    pub fn controller(&self) -> &PainController {
+        &self.controller
+    }
+    /// Contacts patch `p` could not feel ([`Overflow`]; all zero for an unknown patch).
+    pub fn overflow(&self, p: usize) -> Overflow {
+        self.patches()
+            .get(p)
+            .map_or_else(Overflow::default, Patch::overflow)
+    }
+    /// Contacts handed to the controller in the last step.
+    pub fn drives(&self) -> usize {
+        self.drives
+    }
+    /// Joints saturated in the last step.
+    pub fn saturated(&self) -> u32 {
+        self.out.saturated
+    }
+    /// The input fault of the last step, if any.
+    pub fn fault(&self) -> Option<Fault> {
+        self.out.fault
+    }
+    /// The output of the latest step.
+    pub fn output(&self) -> &Output {
+        &self.out
+    }
+
+    /// Human reset (leaves class IV): every class back to I, the controller back at the
+    /// task, thermal Normal. The slots' tissue/spiking memory is physical and kept.
+    pub fn reset(&mut self) {
+        self.perception.reset();
+        self.controller.reset();
+    }
+
+    /// One control step: this step's contacts, the T_AC sample and the robot state. Returns
+    /// the output (valid until the next call).
+    ///
+    /// # Safe state on faults
+    /// Every input is checked before use ([`SkinPerception::check`], then the robot state:
+    /// sizes and finiteness of q, q̇, τ_G and M). An invalid value yields `Output::fault =
+    /// Some(..)` for that step, does not touch the spiking or adaptation state, **latches
+    /// pain class IV** (a nervous system that cannot feel must not act; leave it with
+    /// [`Skin::reset`]) and commands the passive torque τ = τ_G − D_IV q̇ with finite
+    /// fallbacks (non-finite or missing τ_G,j / q̇_j count as 0). A mass matrix that is not
+    /// SPD is the same fault. Torques are always finite and saturated.
+    pub fn step<'c, I>(&mut self, contacts: I, t_ac_counts: f64, robot: &RobotState<'_>) -> &Output
+    where
+        I: IntoIterator,
+        I::IntoIter: Clone,
+        I::Item: Borrow<SkinContact<'c>>,
+    {
+        let contacts = contacts.into_iter();
+        self.drives = 0;
+        let fault = self
+            .perception
+            .check(contacts.clone(), t_ac_counts)
+            .or_else(|| check_robot_state(self.perception.n, robot));
+        if let Some(f) = fault {
+            return self.safe_state(robot, f);
+        }
+        let recovered = self.controller.fully_recovered();
+        let class = self.perception.sense(contacts, t_ac_counts, recovered);
+        let done = if class == PainClass::IV {
+            // M is not used by the passive law, but an invalid M is still reported.
+            self.controller.check_mass(robot.mass).map(|()| {
+                self.controller
+                    .passive_torque(robot.qdot, robot.gravity_torque)
+            })
+        } else {
+            self.drive(class, robot)
+        };
+        match done {
+            Ok(saturated) => {
+                self.out.saturated = saturated;
+                self.out.fault = None;
+                self.fill_output();
+                &self.out
+            }
+            Err(_) => self.safe_state(robot, Fault::MassNotSpd),
+        }
+    }
+
+    /// Below class IV: every slot in contact drives the controller.
+    fn drive(
+        &mut self,
+        class: PainClass,
+        robot: &RobotState<'_>,
+    ) -> Result<u32, crate::control::NotSpd> {
         let drives = self
+            .perception
             .patches
             .iter()
             .flat_map(|p| p.slots.iter())
@@ -333,106 +664,55 @@ impl Skin {
         let inp = ControlInput {
             contacts: &[],
             class,
-            thermal,
-            thermal_entered: self.thermal.just_entered(),
+            thermal: self.perception.thermal(),
+            thermal_entered: self.perception.thermal_entered(),
             q: robot.q,
             qdot: robot.qdot,
             mass: robot.mass,
             gravity: robot.gravity_torque,
         };
         let done = self.controller.step_with(&inp, drives);
-        for slot in self.patches.iter_mut().flat_map(|p| p.slots.iter_mut()) {
+        for slot in self
+            .perception
+            .patches
+            .iter_mut()
+            .flat_map(|p| p.slots.iter_mut())
+        {
             slot.s_prev = slot.encoder.state();
         }
-        if done.is_err() {
-            self.fault = Some(Fault::MassNotSpd);
-            self.robot.force_severe();
-            self.controller
-                .passive_torque(robot.qdot, robot.gravity_torque);
-        }
-        self.controller.tau()
+        done
     }
 
-    fn check(
-        &self,
-        contacts: &[SkinContact<'_>],
-        t_ac_counts: f64,
-        robot: &RobotState<'_>,
-    ) -> Option<Fault> {
-        let n = self.n;
-        for c in contacts {
-            if c.patch >= self.patches.len() {
-                return Some(Fault::Dimension {
-                    field: "contact.patch",
-                    got: c.patch,
-                    expected: self.patches.len(),
-                });
-            }
-            if let Some(f) = check_touch(c.depth_m, c.object_radius_m) {
-                return Some(f);
-            }
-            if c.j_c.nrows() != 3 || c.j_c.ncols() != n {
-                return Some(Fault::Dimension {
-                    field: "contact.j_c",
-                    got: c.j_c.len(),
-                    expected: 3 * n,
-                });
-            }
-            if let Some(f) = check_contact(&c.u_c, c.j_c) {
-                return Some(f);
-            }
-        }
-        if let Some(f) = check_t_ac(t_ac_counts) {
-            return Some(f);
-        }
-        crate::nervous::check_robot_state(n, robot, None)
+    /// The safe state (the module's one fault branch): class IV latched, passive torque.
+    fn safe_state(&mut self, robot: &RobotState<'_>, fault: Fault) -> &Output {
+        self.perception.force_severe();
+        self.out.saturated = self
+            .controller
+            .passive_torque(robot.qdot, robot.gravity_torque);
+        self.out.fault = Some(fault);
+        self.fill_output();
+        &self.out
     }
 
-    /// Binds this step's contacts to slots (see the module docs: held keys keep their slot,
-    /// new ones take free slots deepest first, the rest overflow).
-    fn assign(&mut self, contacts: &[SkinContact<'_>]) {
-        for p in &mut self.patches {
-            for slot in &mut p.slots {
-                slot.seen = false;
-            }
+    fn fill_output(&mut self) {
+        let o = &mut self.out;
+        let c = &self.controller;
+        o.q_d.copy_from(c.q_d());
+        o.k_d.copy_from(c.k_d());
+        o.tau_ff.copy_from(c.tau_ff());
+        o.tau.copy_from(c.tau());
+        o.pain = self.perception.class();
+        o.thermal = self.perception.thermal();
+        (o.spikes, o.r_eff) = self.perception.loudest();
+        let patches = &self.perception.patches;
+        for (c, p) in o.patch_classes.iter_mut().zip(patches) {
+            *c = p.class();
         }
-        // Held keys (a key reported twice keeps its deeper report).
-        for c in contacts {
-            let patch = &mut self.patches[c.patch];
-            if let Some(slot) = patch.slots.iter_mut().find(|s| s.key == Some(c.key)) {
-                if !slot.seen || c.depth_m > slot.depth_m {
-                    slot.take(c);
-                }
-            }
+        for (v, p) in o.overflow.iter_mut().zip(patches) {
+            *v = p.overflow;
         }
-        // New keys, deepest first, into free slots.
-        for (pi, patch) in self.patches.iter_mut().enumerate() {
-            loop {
-                let slots = &patch.slots;
-                let held = |k: u64| slots.iter().any(|s| s.key == Some(k));
-                let new = contacts.iter().filter(|c| c.patch == pi && !held(c.key));
-                let Some(c) = new
-                    .clone()
-                    .fold(None::<&SkinContact<'_>>, |best, c| match best {
-                        Some(b) if b.depth_m >= c.depth_m => Some(b),
-                        _ => Some(c),
-                    })
-                else {
-                    break;
-                };
-                let left = new.count();
-                match patch.slots.iter_mut().find(|s| s.key.is_none()) {
-                    Some(slot) => {
-                        slot.key = Some(c.key);
-                        slot.take(c);
-                    }
-                    None => {
-                        // Pool full: every remaining new contact of the patch is not felt.
-                        patch.overflowed += left as u64;
-                        break;
-                    }
-                }
-            }
+        for (f, s) in o.felt.iter_mut().zip(patches.iter().flat_map(|p| &p.slots)) {
+            *f = s.felt();
         }
     }
 }

@@ -111,6 +111,7 @@ fn one_patch_and_one_contact_key_give_nervous_bit_for_bit() {
         let n = if d > 0.0 { 1 } else { 0 };
         let tau = skin
             .step(&contacts[..n], 0.0, &robot.state(&qs, &qds))
+            .tau
             .clone();
         assert_eq!(tau[0].to_bits(), out.tau[0].to_bits(), "τ at step {k}");
         assert_eq!(skin.class(), out.pain, "class at step {k}");
@@ -248,7 +249,8 @@ fn a_full_pool_feels_the_deepest_new_contacts_and_counts_the_rest() {
     skin.step(&three, 0.0, &robot.state(&[0.0], &[0.0]));
     let keys: Vec<_> = skin.patches()[0].slots().iter().map(|s| s.key()).collect();
     assert_eq!(keys, [Some(2), Some(3)], "the two deepest");
-    assert_eq!(skin.overflowed(0), 1);
+    let o = skin.overflow(0);
+    assert_eq!((o.now, o.contacts, o.steps), (1, 1, 1), "key 1 not felt");
     assert_eq!(skin.drives(), 2);
     // Held contacts keep their slots even when a new one is deeper.
     let deeper = [
@@ -259,7 +261,72 @@ fn a_full_pool_feels_the_deepest_new_contacts_and_counts_the_rest() {
     skin.step(&deeper, 0.0, &robot.state(&[0.0], &[0.0]));
     let keys: Vec<_> = skin.patches()[0].slots().iter().map(|s| s.key()).collect();
     assert_eq!(keys, [Some(2), Some(3)]);
-    assert_eq!(skin.overflowed(0), 2);
+    let o = skin.overflow(0);
+    assert_eq!(
+        (o.now, o.contacts, o.steps),
+        (1, 2, 2),
+        "key 4, a second contact"
+    );
+    // The same key unfelt again in the next step is the same contact, one more step.
+    skin.step(&deeper, 0.0, &robot.state(&[0.0], &[0.0]));
+    let o = skin.overflow(0);
+    assert_eq!((o.now, o.contacts, o.steps), (1, 2, 3));
+    assert_eq!(skin.output().overflow[0], o, "the output carries it");
+    // Key 4 leaves and comes back: a new run of unfelt steps, a new contact.
+    skin.step(&three[1..], 0.0, &robot.state(&[0.0], &[0.0]));
+    assert_eq!(skin.overflow(0).now, 0);
+    skin.step(&deeper, 0.0, &robot.state(&[0.0], &[0.0]));
+    let o = skin.overflow(0);
+    assert_eq!((o.now, o.contacts, o.steps), (1, 3, 4));
+}
+
+#[test]
+fn a_new_contact_on_a_full_patch_takes_over_a_released_slot_and_its_memory() {
+    let cfg = rig();
+    let robot = Robot::new();
+    let mut skin = Skin::new(&cfg, &[patch(&cfg, 1)], &[0.0], DT).unwrap();
+    let mut one = Nervous::new(&cfg, 1, &[0.0], DT).unwrap();
+    let stim = |d: f64| Stimulus {
+        depth_m: d,
+        object_radius_m: R_C,
+        t_ac_counts: 0.0,
+        u_c: Vector3::x(),
+        contact_jacobian: &robot.jc,
+        in_contact: d > 0.0,
+    };
+    for _ in 0..200 {
+        skin.step(
+            &[robot.contact(0, 7, 2e-3)],
+            0.0,
+            &robot.state(&[0.0], &[0.0]),
+        );
+        one.step(&stim(2e-3), &robot.state(&[0.0], &[0.0]));
+    }
+    skin.step(&[], 0.0, &robot.state(&[0.0], &[0.0]));
+    one.step(&stim(0.0), &robot.state(&[0.0], &[0.0]));
+    let xi = skin.patches()[0].slots()[0].spikes()[Channel::Xi];
+    assert!(xi > 0.0, "released, still decaying");
+    // Another body touches: the one slot is released, so the new contact takes it over and
+    // goes on from its memory, as the single fingertip's one encoder does.
+    skin.step(
+        &[robot.contact(0, 8, 1e-3)],
+        0.0,
+        &robot.state(&[0.0], &[0.0]),
+    );
+    let o = one.step(&stim(1e-3), &robot.state(&[0.0], &[0.0]));
+    let slot = &skin.patches()[0].slots()[0];
+    assert_eq!(slot.key(), Some(8));
+    assert!(slot.in_contact());
+    assert_eq!(slot.spikes(), o.spikes, "the memory goes on");
+    assert_eq!(skin.overflow(0), Default::default(), "nothing unfelt");
+    // Two at once on one slot: the held one stays, the other is not felt.
+    skin.step(
+        &[robot.contact(0, 8, 1e-3), robot.contact(0, 9, 3e-3)],
+        0.0,
+        &robot.state(&[0.0], &[0.0]),
+    );
+    assert_eq!(skin.patches()[0].slots()[0].key(), Some(8));
+    assert_eq!(skin.overflow(0).contacts, 1);
 }
 
 #[test]

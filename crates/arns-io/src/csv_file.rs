@@ -53,6 +53,14 @@ impl CsvFile {
             .try_for_each(|v| self.field(format_args!("{v}")))
     }
 
+    /// Appends optional integer fields: the number, or an empty field for `None`.
+    pub fn optional_ints(&mut self, values: &[Option<u64>]) -> std::io::Result<()> {
+        values.iter().try_for_each(|v| match v {
+            Some(v) => self.field(format_args!("{v}")),
+            None => self.out.write_field([]).map_err(into_io),
+        })
+    }
+
     fn field(&mut self, text: std::fmt::Arguments<'_>) -> std::io::Result<()> {
         self.field.clear();
         let _ = self.field.write_fmt(text);

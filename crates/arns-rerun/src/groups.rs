@@ -3,7 +3,7 @@
 
 use ::rerun::{Color, EntityPath};
 
-use harness::record::StepRecord;
+use harness::record::{SpikeChannel, StepRecord};
 
 use super::scene::PadGeom;
 
@@ -50,11 +50,11 @@ impl Field {
     pub(crate) fn get(self, r: &StepRecord<'_>) -> f64 {
         let at = |s: &[f64], j: usize| s.get(j).copied().unwrap_or(f64::NAN);
         match self {
-            Field::PSigma => r.p_sigma,
-            Field::RDelta => r.r_delta,
+            Field::PSigma => r.spikes[SpikeChannel::P],
+            Field::RDelta => r.spikes[SpikeChannel::R],
             Field::REff => r.r_eff,
-            Field::RV => r.r_v,
-            Field::Xi => r.xi,
+            Field::RV => r.spikes[SpikeChannel::Rv],
+            Field::Xi => r.spikes[SpikeChannel::Xi],
             Field::Depth => r.depth_m,
             Field::Force => r.force_n,
             Field::Stress => r.stress_pa,

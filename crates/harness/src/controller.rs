@@ -6,12 +6,10 @@
 //! - the robot state: time t (s), q (rad; m for the 1-DoF rig), q̇, the n×n joint-space mass
 //!   matrix M(q) and the gravity torque τ_G(q) (N·m; N for the 1-DoF rig), all in the
 //!   scenario's joint order (`robot.joints`);
-//! - a slice of [`ContactStimulus`], one per touched tissue patch contact, deepest first.
-//!   With `robot.tissue_geoms` the fingertip is the one patch ([`FINGERTIP_PATCH`]) and its
-//!   contacts are aggregated into one stimulus (the deepest contact defines δ, the point,
-//!   u_c, J_c and r_c; see [`crate::sense`]), so the slice has zero or one element; with
-//!   `robot.patches` there is one stimulus per (patch, touching body), its `patch` the
-//!   patch's index in the map's (name) order;
+//! - a slice of [`ContactStimulus`], one per (tissue patch, touching body), deepest first
+//!   (the deepest MuJoCo point of the pair defines δ, the point, u_c, J_c and r_c; see
+//!   [`crate::sense`]); its `patch` is the patch's index: 0 for the one fingertip of
+//!   `robot.tissue_geoms`, else the index in `robot.patches`' (name) order;
 //! - the thermal signal T_AC (BioTac counts) of the thermal sensor.
 //!
 //! # Output ([`Output`])
@@ -26,28 +24,25 @@
 //! collision reflex, [`crate::baseline`]). `examples/custom_controller.rs` writes a third.
 
 use arns_core::skin::{PatchSpec, Skin, SkinContact};
-use arns_core::{ArnsConfig, Channel, ConfigError, Nervous, RobotState, SpikeState, Stimulus};
-use nalgebra::{DMatrix, DVector, Vector3};
+use arns_core::{ArnsConfig, ConfigError, RobotState, Stimulus};
+use nalgebra::{DMatrix, Vector3};
 
 use crate::baseline::{Baseline, BaselineConfig};
 
 pub use arns_core::Output;
 
-/// Patch id of the fingertip tissue of `robot.tissue_geoms` (its one patch).
-pub const FINGERTIP_PATCH: usize = 0;
-
 /// One contact on a tissue patch in one control step. World frame, SI units.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct ContactStimulus {
-    /// Tissue patch the contact is on ([`FINGERTIP_PATCH`], or the index in `robot.patches`).
+    /// Tissue patch the contact is on (0 for the fingertip, or the index in `robot.patches`).
     pub patch: usize,
     /// Penetration depth δ ≥ 0, m (MuJoCo's −dist of the deepest contact, after `mj_step1`).
     pub depth_m: f64,
     /// dδ/dt by backward difference, m/s: (δ_k − δ_{k−1}) / T_s with δ_{k−1} = 0 when the
     /// previous step had no contact.
     pub depth_rate_m_per_s: f64,
-    /// Total normal force of the patch's contacts, N, as measured by the solver at the end of
+    /// Normal force of this contact (all its MuJoCo points), N, as measured by the solver at the end of
     /// the *previous* step (0 in the first step of a contact): the reading a force sensor
     /// gives a controller, one sample late. The current step's force is in the step record.
     pub force_n: f64,
@@ -165,7 +160,7 @@ impl<T: Controller + Clone + 'static> CloneController for T {
     }
 }
 
-/// The single-stimulus view both shipped controllers take: the first (deepest) contact, or
+/// The single-stimulus view of the baseline reflex: the first (deepest) contact, or
 /// "no contact" with the scenario's default object radius and a zero J_c.
 #[derive(Debug, Clone)]
 struct SingleContact {
@@ -203,150 +198,59 @@ impl SingleContact {
     }
 }
 
-/// The artificial Robot Nervous System as a [`Controller`] (`"controller": "arns"`): one
-/// fingertip ([`Nervous`]) or, with `robot.patches`, a whole-arm skin ([`Skin`]).
+/// The artificial Robot Nervous System as a [`Controller`] (`"controller": "arns"`): a
+/// [`Skin`] of the scenario's tissue patches (the paper's fingertip is one patch of one
+/// contact slot).
 #[derive(Debug, Clone)]
 pub struct ArnsController {
-    nervous: Nervous,
-    single: SingleContact,
-    skin: Option<SkinState>,
-}
-
-/// The skin mode of [`ArnsController`]: the skin and the output it fills.
-#[derive(Debug, Clone)]
-struct SkinState {
     skin: Skin,
-    out: Output,
-    zero_jacobian: DMatrix<f64>,
 }
 
 impl ArnsController {
-    /// Validates `cfg` for `q_task.len()` joints and builds an aRNS at rest holding `q_task`,
-    /// stepping every `dt_s` seconds; `default_object_radius_m` is r_c when not in contact.
-    pub fn new(
-        cfg: &ArnsConfig,
-        q_task: &[f64],
-        dt_s: f64,
-        default_object_radius_m: f64,
-    ) -> Result<Self, ConfigError> {
-        let n = q_task.len();
-        Ok(ArnsController {
-            nervous: Nervous::new(cfg, n, q_task, dt_s)?,
-            single: SingleContact::new(n, default_object_radius_m),
-            skin: None,
-        })
+    /// The paper's fingertip: validates `cfg` for `q_task.len()` joints and builds an aRNS at
+    /// rest holding `q_task`, stepping every `dt_s` seconds, feeling one contact at a time
+    /// with `cfg`'s own tissue.
+    pub fn new(cfg: &ArnsConfig, q_task: &[f64], dt_s: f64) -> Result<Self, ConfigError> {
+        Self::with_skin(cfg, &[PatchSpec::of(cfg, 1)], q_task, dt_s)
     }
 
-    /// A whole-arm skin: `patches` in the order of the sensor's patch ids
+    /// A skin of `patches` in the order of the sensor's patch ids
     /// ([`ContactStimulus::patch`]); `cfg` gives the controller and the thermal channel.
     pub fn with_skin(
         cfg: &ArnsConfig,
         patches: &[PatchSpec],
         q_task: &[f64],
         dt_s: f64,
-        default_object_radius_m: f64,
     ) -> Result<Self, ConfigError> {
-        let mut c = Self::new(cfg, q_task, dt_s, default_object_radius_m)?;
-        let skin = Skin::new(cfg, patches, q_task, dt_s)?;
-        let k_d = skin.controller().k_d().clone();
-        let mut out = Output::at_rest(DVector::from_column_slice(q_task), k_d);
-        out.patch_classes = vec![arns_core::PainClass::I; patches.len()];
-        c.skin = Some(SkinState {
-            skin,
-            out,
-            zero_jacobian: DMatrix::zeros(3, q_task.len()),
-        });
-        Ok(c)
+        Ok(ArnsController {
+            skin: Skin::new(cfg, patches, q_task, dt_s)?,
+        })
     }
 
-    /// The nervous system (state inspection; at rest in skin mode).
-    pub fn nervous(&self) -> &Nervous {
-        &self.nervous
-    }
-
-    /// The skin, in skin mode (state inspection).
-    pub fn skin(&self) -> Option<&Skin> {
-        self.skin.as_ref().map(|s| &s.skin)
-    }
-}
-
-/// The order in which [`SkinState::step`] picks the contact a record shows.
-fn loudness(slot: &arns_core::skin::Slot) -> (f64, f64, f64) {
-    let s = slot.spikes();
-    (s[Channel::P], s[Channel::Xi], s[Channel::R])
-}
-
-impl SkinState {
-    /// One step; the record shows the robot class and the spiking state of the contact with
-    /// the largest p(σ) (the switching channel), then the largest ξ (a contact's memory
-    /// after it ended), then r (the first such slot on a tie).
-    fn step(&mut self, input: &ControllerInput<'_>) -> &Output {
-        let robot = input.robot();
-        // At most one contact per patch slot is felt; a fixed-size buffer keeps the step free
-        // of allocation for up to 64 contacts (the scenario's max_contacts bound).
-        const MAX: usize = 64;
-        let n = input.contacts.len().min(MAX);
-        let unused = SkinContact {
-            patch: 0,
-            key: 0,
-            depth_m: 0.0,
-            object_radius_m: 1.0,
-            u_c: Vector3::x(),
-            j_c: &self.zero_jacobian,
-        };
-        let mut buf = [unused; MAX];
-        for (slot, c) in buf.iter_mut().zip(&input.contacts[..n]) {
-            *slot = SkinContact {
-                patch: c.patch,
-                key: c.object_body as u64,
-                depth_m: c.depth_m,
-                object_radius_m: c.object_radius_m,
-                u_c: Vector3::from(c.normal),
-                j_c: &c.jacobian,
-            };
-        }
-        self.skin.step(&buf[..n], input.t_ac_counts, &robot);
-        let skin = &self.skin;
-        let c = skin.controller();
-        let o = &mut self.out;
-        o.q_d.copy_from(c.q_d());
-        o.k_d.copy_from(c.k_d());
-        o.tau_ff.copy_from(c.tau_ff());
-        o.tau.copy_from(c.tau());
-        o.saturated = skin.saturated();
-        o.fault = skin.fault();
-        o.pain = skin.class();
-        o.thermal = skin.thermal();
-        for (c, p) in o.patch_classes.iter_mut().zip(skin.patches()) {
-            *c = p.class();
-        }
-        let loudest = skin.patches().iter().flat_map(|p| p.slots()).fold(
-            None::<&arns_core::skin::Slot>,
-            |best, s| match best {
-                Some(b) if loudness(b) >= loudness(s) => Some(b),
-                _ => Some(s),
-            },
-        );
-        o.spikes = loudest.map_or(SpikeState::ZERO, |s| s.spikes());
-        o.r_eff = loudest.map_or(0.0, |s| s.r_eff());
-        &self.out
+    /// The skin (state inspection).
+    pub fn skin(&self) -> &Skin {
+        &self.skin
     }
 }
 
 impl Controller for ArnsController {
+    /// Each stimulus is a contact of its patch keyed by its touching body (a contact keeps
+    /// its slot while that body touches the patch); the record shows the robot class and the
+    /// spiking state of the loudest slot.
     fn step(&mut self, input: &ControllerInput<'_>) -> &Output {
-        if let Some(skin) = &mut self.skin {
-            return skin.step(input);
-        }
-        let stim = self.single.stimulus(input);
-        self.nervous.step(&stim, &input.robot())
+        let contacts = input.contacts.iter().map(|c| SkinContact {
+            patch: c.patch,
+            key: c.object_body as u64,
+            depth_m: c.depth_m,
+            object_radius_m: c.object_radius_m,
+            u_c: Vector3::from(c.normal),
+            j_c: &c.jacobian,
+        });
+        self.skin.step(contacts, input.t_ac_counts, &input.robot())
     }
 
     fn reset(&mut self) {
-        self.nervous.reset();
-        if let Some(s) = &mut self.skin {
-            s.skin.reset();
-        }
+        self.skin.reset();
     }
 }
 

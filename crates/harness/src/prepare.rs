@@ -6,10 +6,29 @@ use std::sync::Arc;
 
 use mujoco::{Model, ObjType};
 
+use arns_core::skin::PatchSpec;
+
 use crate::catalog::{Catalog, Loaded};
-use crate::scenario::{resolve_name, Scenario, ScenarioError};
+use crate::scenario::{resolve_name, PatchDef, Scenario, ScenarioError};
 use crate::script::Script;
-use crate::sense::TissueSensor;
+use crate::sense::hertz_radius_of;
+
+/// A tissue patch resolved against the model, as the runtime takes it: the sensor's patch
+/// id is its index in [`Prepared::patches`].
+#[derive(Debug, Clone)]
+pub struct ResolvedPatch {
+    /// Its name: the `robot.patches` key, or `fingertip` for `robot.tissue_geoms`.
+    pub name: String,
+    /// Its MuJoCo geom ids.
+    pub geoms: Vec<usize>,
+    /// Its tissue, spiking model, thresholds and pool size.
+    pub spec: PatchSpec,
+    /// E* of its tissue against its objects (Hertz), Pa.
+    pub effective_modulus_pa: f64,
+}
+
+/// The name of the one patch of `robot.tissue_geoms`.
+pub const FINGERTIP: &str = "fingertip";
 
 /// A scenario bound to its loaded model, everything name-resolved and validated.
 #[derive(Debug, Clone)]
@@ -23,7 +42,10 @@ pub struct Prepared {
     pub(crate) actuator_ids: Vec<usize>,
     pub(crate) keyframe: Option<usize>,
     pub(crate) q_task: Vec<f64>,
-    /// The geom ids of each tissue patch (`robot.patches` order; one for the fingertip).
+    /// The tissue patches (`robot.patches` in name order; the one `fingertip` of
+    /// `robot.tissue_geoms`).
+    pub(crate) patches: Vec<ResolvedPatch>,
+    /// The geom ids of each tissue patch, in the same order.
     pub(crate) patch_geoms: Vec<Vec<usize>>,
 }
 
@@ -97,27 +119,10 @@ impl Prepared {
         // Resolve the event and tissue names now, so that a misspelt body, joint or geom is
         // bad input (exit 2, before any output file exists), not a failure at t = 0.
         Script::new(&sc, &model, &file)?;
-        let sensor = if r.patches.is_empty() {
-            TissueSensor::new(
-                &model,
-                &r.tissue_geoms,
-                dof_adr.clone(),
-                r.default_object_radius_m,
-                &file,
-            )?
-        } else {
-            let patches: Vec<_> = r.patches.iter().collect();
-            TissueSensor::with_patches(
-                &model,
-                &patches,
-                &sc.arns,
-                dof_adr.clone(),
-                r.default_object_radius_m,
-                &file,
-            )?
-        };
+        let patches = resolve_patches(&model, &sc, &file)?;
         Ok(Self {
-            patch_geoms: sensor.patch_geoms(),
+            patch_geoms: patches.iter().map(|p| p.geoms.clone()).collect(),
+            patches,
             joint_names: r.joints.clone(),
             scenario: sc,
             origin_name: file,
@@ -142,6 +147,11 @@ impl Prepared {
         Self::new(catalog, catalog.load_scenario_json(json)?)
     }
 
+    /// The tissue patches, in the sensor's patch-id order.
+    pub fn patches(&self) -> &[ResolvedPatch] {
+        &self.patches
+    }
+
     /// The MuJoCo geom ids of each tissue patch, in `robot.patches` (name) order; with
     /// `robot.tissue_geoms` the one entry is the fingertip's geoms.
     pub fn patch_geoms(&self) -> &[Vec<usize>] {
@@ -152,32 +162,20 @@ impl Prepared {
     /// name or `#id`, body, MuJoCo type and Hertz radius). With `robot.tissue_geoms` the one
     /// patch is `fingertip`.
     pub fn patch_listing(&self) -> Vec<String> {
-        let sc = &self.scenario;
         let m = &self.model;
         let name_of = |t: ObjType, id: usize| {
             m.id_to_name(t, id)
                 .map_or_else(|| format!("#{id}"), str::to_owned)
         };
-        // The fingertip form aggregates its contacts into one stimulus.
-        let patches: Vec<(&str, arns_core::config::TissueConfig, usize)> =
-            if sc.robot.patches.is_empty() {
-                vec![("fingertip", sc.arns.tissue.clone(), 1)]
-            } else {
-                sc.robot
-                    .patches
-                    .iter()
-                    .map(|(n, p)| (n.as_str(), p.spec(&sc.arns).tissue, p.max_contacts))
-                    .collect()
-            };
-        patches
+        self.patches
             .iter()
-            .zip(&self.patch_geoms)
-            .map(|((name, tissue, max_contacts), geoms)| {
-                let e_star = arns_core::tissue::Tissue::new(tissue).effective_modulus_pa();
+            .map(|p| {
+                let (name, geoms) = (&p.name, &p.geoms);
+                let (e_star, max_contacts) = (p.effective_modulus_pa, p.spec.max_contacts);
                 let list: Vec<String> = geoms
                     .iter()
                     .map(|&g| {
-                        let radius = crate::sense::hertz_radius_of(m, g).map_or_else(
+                        let radius = hertz_radius_of(m, g).map_or_else(
                             || "no radius".to_owned(),
                             |r| format!("r {:.1} mm", r * 1e3),
                         );
@@ -211,4 +209,131 @@ impl Prepared {
     pub fn q_task(&self) -> &[f64] {
         &self.q_task
     }
+}
+
+/// The scenario's tissue patches against `model`: `robot.patches` in name order (each
+/// patch's geoms by name and by body + group), or the one patch `fingertip` of
+/// `robot.tissue_geoms` (its own tissue, one contact at a time: the paper's fingertip).
+/// Refused (with the JSON path): an unknown geom or body, a patch that selects no geom, a
+/// geom in two patches, and a `robot.patches` geom with no radius for the Hertz law
+/// (spheres, capsules, cylinders and ellipsoids have one). A `tissue_geoms` geom without a
+/// radius takes the touching object's (R = r_c / 2), as the fingertip form always has.
+fn resolve_patches(
+    model: &Model,
+    sc: &Scenario,
+    file: &str,
+) -> Result<Vec<ResolvedPatch>, ScenarioError> {
+    let r = &sc.robot;
+    let modulus =
+        |spec: &PatchSpec| arns_core::tissue::Tissue::new(&spec.tissue).effective_modulus_pa();
+    if r.patches.is_empty() {
+        let mut geoms = Vec::with_capacity(r.tissue_geoms.len());
+        for (i, name) in r.tissue_geoms.iter().enumerate() {
+            let g = resolve_name(
+                model,
+                ObjType::Geom,
+                name,
+                file,
+                format!("robot.tissue_geoms[{i}]"),
+            )?;
+            if !geoms.contains(&g) {
+                geoms.push(g);
+            }
+        }
+        geoms.sort_unstable();
+        let spec = PatchSpec::of(&sc.arns, 1);
+        return Ok(vec![ResolvedPatch {
+            name: FINGERTIP.to_owned(),
+            geoms,
+            effective_modulus_pa: modulus(&spec),
+            spec,
+        }]);
+    }
+    let mut owner: Vec<Option<usize>> = vec![None; model.ngeom()];
+    let mut out = Vec::with_capacity(r.patches.len());
+    for (pi, (name, p)) in r.patches.iter().enumerate() {
+        let geoms = patch_geoms(model, pi, name, p, &mut owner, &r.patches, file)?;
+        let spec = p.spec(&sc.arns);
+        out.push(ResolvedPatch {
+            name: name.clone(),
+            geoms,
+            effective_modulus_pa: modulus(&spec),
+            spec,
+        });
+    }
+    Ok(out)
+}
+
+/// The geoms of patch `pi` (`name`, `p`), claimed in `owner` (one patch per geom).
+fn patch_geoms(
+    model: &Model,
+    pi: usize,
+    name: &str,
+    p: &PatchDef,
+    owner: &mut [Option<usize>],
+    all: &std::collections::BTreeMap<String, PatchDef>,
+    file: &str,
+) -> Result<Vec<usize>, ScenarioError> {
+    let geom_name = |g: usize| {
+        model
+            .id_to_name(ObjType::Geom, g)
+            .map_or_else(|| format!("#{g}"), str::to_owned)
+    };
+    let at = |field: String| format!("robot.patches.{name}.{field}");
+    let mut geoms = Vec::new();
+    let mut claim = |g: usize, path: String| -> Result<(), ScenarioError> {
+        if let Some(other) = owner[g].filter(|&o| o != pi) {
+            let other = all.keys().nth(other).map_or("?", String::as_str);
+            return Err(ScenarioError::new(
+                file,
+                path,
+                format!(
+                    "geom {} is already in patch \"{other}\" (patches may not overlap)",
+                    geom_name(g)
+                ),
+            ));
+        }
+        if hertz_radius_of(model, g).is_none() {
+            return Err(ScenarioError::new(
+                file,
+                path,
+                format!(
+                    "geom {} has no radius for the Hertz law (a {:?}): use a sphere, capsule, cylinder or ellipsoid",
+                    geom_name(g),
+                    model.geom_type(g)
+                ),
+            ));
+        }
+        owner[g] = Some(pi);
+        if !geoms.contains(&g) {
+            geoms.push(g);
+        }
+        Ok(())
+    };
+    for (i, geom) in p.geoms.iter().enumerate() {
+        let path = at(format!("geoms[{i}]"));
+        let g = resolve_name(model, ObjType::Geom, geom, file, path.clone())?;
+        claim(g, path)?;
+    }
+    for (i, body) in p.bodies.iter().enumerate() {
+        let path = at(format!("bodies[{i}]"));
+        let b = resolve_name(model, ObjType::Body, body, file, path.clone())?;
+        let group = p.group.unwrap_or(0);
+        let mut found = false;
+        for g in
+            (0..model.ngeom()).filter(|&g| model.geom_body(g) == b && model.geom_group(g) == group)
+        {
+            claim(g, path.clone())?;
+            found = true;
+        }
+        if !found {
+            return Err(ScenarioError::new(
+                file,
+                path,
+                format!("body {body} has no geom in group {group}"),
+            ));
+        }
+    }
+    geoms.sort_unstable();
+    Ok(geoms)
 }

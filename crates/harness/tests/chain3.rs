@@ -274,7 +274,7 @@ fn replay(run: &Run, keep: impl Fn(&ContactStimulus) -> bool) -> Vec<Step> {
         .map(|p| p.spec(&sc.arns))
         .collect();
     let q = run.prep.q_task().to_vec();
-    let mut ctrl = ArnsController::with_skin(&sc.arns, &specs, &q, T_S, 0.1).unwrap();
+    let mut ctrl = ArnsController::with_skin(&sc.arns, &specs, &q, T_S).unwrap();
     let zero = vec![0.0; q.len()];
     let robot = RobotState {
         q: &q,
@@ -287,7 +287,7 @@ fn replay(run: &Run, keep: impl Fn(&ContactStimulus) -> bool) -> Vec<Step> {
         let stimuli: Vec<ContactStimulus> = s.stimuli.iter().filter(|c| keep(c)).cloned().collect();
         let input = ControllerInput::new(k as f64 * T_S, robot, &stimuli, s.t_ac);
         let mut step = Step::from_output(ctrl.step(&input));
-        let skin = ctrl.skin().expect("a skin");
+        let skin = ctrl.skin();
         step.xi_sum = skin
             .patches()
             .iter()

@@ -233,7 +233,7 @@ fn a_patch_geom_without_a_radius_is_refused() {
 fn the_skin_controller_is_used_for_patches() {
     let prep = common::prepared("forearm-bump", Some(0.01));
     let arns = &prep.scenario.arns;
-    let c = ArnsController::with_skin(arns, &[], prep.q_task(), 1e-3, 0.1);
+    let c = ArnsController::with_skin(arns, &[], prep.q_task(), 1e-3);
     assert!(c.is_err(), "a skin needs at least one patch");
 }
 

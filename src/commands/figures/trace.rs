@@ -65,10 +65,10 @@ impl Trace {
 impl Recorder for Trace {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         self.t.push(r.t_s);
-        self.r.push(r.r_delta);
-        self.r_v.push(r.r_v);
-        self.p.push(r.p_sigma);
-        self.xi.push(r.xi);
+        self.r.push(r.spikes[arns_core::Channel::R]);
+        self.r_v.push(r.spikes[arns_core::Channel::Rv]);
+        self.p.push(r.spikes[arns_core::Channel::P]);
+        self.xi.push(r.spikes[arns_core::Channel::Xi]);
         self.class.push(r.pain_class.as_number());
         for (k, &j) in self.joints.iter().enumerate() {
             let get = |s: &[f64]| s.get(j).copied().unwrap_or(f64::NAN);

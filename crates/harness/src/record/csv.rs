@@ -4,10 +4,15 @@
 //! thermal_class,saturated`, then per joint i (1-based) `q_i,qd_i,kd_i,tauff_i,tau_i`, then,
 //! for a whole-arm skin (`robot.patches`), per patch in the map's (name) order
 //! `depth_m.<patch>,force_n.<patch>,stress_pa.<patch>,pain_class.<patch>` ([`PATCH_COLUMNS`];
-//! [`super::PatchReading`]). With patches the leading `depth_m`, `stress_pa` and `force_n`
-//! are the first patch's (so a one-patch skin writes what the fingertip form writes),
-//! `pain_class` is the robot's class, and `p_sigma`…`xi` are the spiking state of the
-//! skin's loudest contact.
+//! [`super::PatchReading`]); then, for every patch (the fingertip of `robot.tissue_geoms` is
+//! `fingertip`) and each of its `max_contacts` slots k (0-based), what the slot felt:
+//! `felt_key.<patch>.<k>` (the touching body's MuJoCo id, empty when the slot felt
+//! nothing), `felt_depth_m.<patch>.<k>` and `felt_radius_m.<patch>.<k>` (m, 0 when it felt
+//! nothing) ([`FELT_COLUMNS`]; [`super::Felt`]). These are what `arns replay RUN.csv
+//! --scenario S` feeds the same perception to give every patch's class again.
+//! The leading `depth_m`, `stress_pa` and `force_n` are the first patch's (so a one-patch
+//! skin writes what the fingertip form writes), `pain_class` is the robot's class, and
+//! `p_sigma`…`xi` are the spiking state of the skin's loudest contact.
 //! Floats are written in Rust's shortest round-trip form, so a value read back is the same
 //! f64 bit for bit. The file is written as `PATH.partial` and renamed to `PATH` when the run
 //! completes; a run that ends early leaves `PATH.incomplete` instead, so a truncated trace
@@ -15,7 +20,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{Event, Recorder, StepRecord};
+use super::{Event, Recorder, SpikeChannel, StepRecord};
 pub use arns_io::atomic::with_suffix;
 use arns_io::csv_file::CsvFile;
 
@@ -39,6 +44,9 @@ pub const COLUMNS: [&str; 13] = [
 /// The columns of each skin patch, suffixed `.<patch>`.
 pub const PATCH_COLUMNS: [&str; 4] = ["depth_m", "force_n", "stress_pa", "pain_class"];
 
+/// The columns of each contact slot, suffixed `.<patch>.<slot>`.
+pub const FELT_COLUMNS: [&str; 3] = ["felt_key", "felt_depth_m", "felt_radius_m"];
+
 /// Streaming CSV recorder.
 #[derive(Debug)]
 pub struct CsvRecorder {
@@ -46,6 +54,8 @@ pub struct CsvRecorder {
     final_path: PathBuf,
     /// Patches whose columns are written after the joints.
     patches: usize,
+    /// Contact slots whose felt columns are written last.
+    slots: usize,
 }
 
 impl CsvRecorder {
@@ -54,7 +64,8 @@ impl CsvRecorder {
         Self::with_patches(path, n_joints, &[])
     }
 
-    /// The trace of a prepared scenario: its joints and, for a skin, its patches.
+    /// The trace of a prepared scenario: its joints, for a skin its patches, and every
+    /// patch's contact slots.
     pub fn for_scenario(path: &Path, prep: &crate::prepare::Prepared) -> std::io::Result<Self> {
         let patches: Vec<&str> = prep
             .scenario
@@ -63,22 +74,46 @@ impl CsvRecorder {
             .keys()
             .map(String::as_str)
             .collect();
-        Self::with_patches(path, prep.n_joints(), &patches)
+        let slots: Vec<(&str, usize)> = prep
+            .patches()
+            .iter()
+            .map(|p| (p.name.as_str(), p.spec.max_contacts))
+            .collect();
+        Self::with_columns(path, prep.n_joints(), &patches, &slots)
     }
 
     /// [`CsvRecorder::create`] with the [`PATCH_COLUMNS`] of each patch name.
     pub fn with_patches(path: &Path, n_joints: usize, patches: &[&str]) -> std::io::Result<Self> {
+        Self::with_columns(path, n_joints, patches, &[])
+    }
+
+    /// [`CsvRecorder::with_patches`] and the [`FELT_COLUMNS`] of each (patch, slot count).
+    pub fn with_columns(
+        path: &Path,
+        n_joints: usize,
+        patches: &[&str],
+        slots: &[(&str, usize)],
+    ) -> std::io::Result<Self> {
         let joints = (1..=n_joints)
             .flat_map(|i| ["q", "qd", "kd", "tauff", "tau"].map(|c| format!("{c}_{i}")));
-        let header = COLUMNS.iter().map(|c| (*c).to_owned()).chain(joints).chain(
-            patches
-                .iter()
-                .flat_map(|p| PATCH_COLUMNS.map(|c| format!("{c}.{p}"))),
-        );
+        let felt = slots.iter().flat_map(|&(p, n)| {
+            (0..n).flat_map(move |k| FELT_COLUMNS.map(|c| format!("{c}.{p}.{k}")))
+        });
+        let header = COLUMNS
+            .iter()
+            .map(|c| (*c).to_owned())
+            .chain(joints)
+            .chain(
+                patches
+                    .iter()
+                    .flat_map(|p| PATCH_COLUMNS.map(|c| format!("{c}.{p}"))),
+            )
+            .chain(felt);
         Ok(Self {
             out: Some(CsvFile::create(path, header)?),
             final_path: path.to_path_buf(),
             patches: patches.len(),
+            slots: slots.iter().map(|&(_, n)| n).sum(),
         })
     }
 
@@ -105,11 +140,11 @@ impl Recorder for CsvRecorder {
             r.stress_pa,
             r.force_n,
             r.t_ac,
-            r.p_sigma,
-            r.r_delta,
+            r.spikes[SpikeChannel::P],
+            r.spikes[SpikeChannel::R],
             r.r_eff,
-            r.r_v,
-            r.xi,
+            r.spikes[SpikeChannel::Rv],
+            r.spikes[SpikeChannel::Xi],
         ])?;
         let (pain, thermal) = (r.pain_class.as_number(), r.thermal_class.as_number());
         out.ints(&[pain.into(), thermal.into(), r.saturated.into()])?;
@@ -121,6 +156,11 @@ impl Recorder for CsvRecorder {
             out.floats(&[p.depth_m, p.force_n, p.stress_pa])?;
             let class = r.patch_classes.get(i).map_or(1, |c| c.as_number());
             out.ints(&[class.into()])?;
+        }
+        for i in 0..self.slots {
+            let f = r.felt.get(i).copied().unwrap_or_default();
+            out.optional_ints(&[f.key])?;
+            out.floats(&[f.depth_m, f.object_radius_m])?;
         }
         out.end_row()
     }

@@ -8,7 +8,8 @@
 use std::sync::Arc;
 
 pub use arns_core::interpretation::ClassNumberError;
-pub use arns_core::{PainClass, ThermalClass};
+pub use arns_core::skin::{Felt, Overflow};
+pub use arns_core::{Channel as SpikeChannel, PainClass, SpikeState, ThermalClass};
 
 /// Everything recorded about one control step. Borrowed so that recording allocates nothing
 /// on the per-step path.
@@ -18,34 +19,43 @@ pub struct StepRecord<'a> {
     pub step: u64,
     /// Simulated time t = k·T_s, seconds.
     pub t_s: f64,
-    /// Aggregated penetration depth of the tissue contact, metres (0 when no contact). With
-    /// `robot.patches`: the first patch's ([`StepRecord::patches`]`[0]`).
+    /// Penetration depth of the first patch ([`StepRecord::patches`]`[0]`: the fingertip of
+    /// `robot.tissue_geoms`, else the first of `robot.patches` in name order), metres (0
+    /// when untouched). The CSV's leading `depth_m` column; [`StepRecord::skin`] is the
+    /// whole skin's.
     pub depth_m: f64,
-    /// Contact normal force on the tissue, newtons (the first patch's with `robot.patches`).
+    /// Normal force on the first patch, newtons (the CSV's leading `force_n`).
     pub force_n: f64,
-    /// Contact stress (mean Hertz pressure), pascals (the first patch's with `robot.patches`).
+    /// Largest contact stress (mean Hertz pressure) on the first patch, pascals.
     pub stress_pa: f64,
+    /// The whole skin: deepest depth, summed normal force and largest stress over every
+    /// patch (for the one fingertip, the same as the first patch's).
+    pub skin: PatchReading,
     /// BioTac-like thermal signal T_AC, counts.
     pub t_ac: f64,
-    /// Spiking state (Eq. (14)) and its parts; with `robot.patches`, those of the skin
-    /// contact with the largest p(σ) (then ξ, then r).
-    pub p_sigma: f64,
-    pub r_delta: f64,
+    /// Spiking state s = [p, r, r_v, ξ] (Eq. (14)): that of the skin contact with the
+    /// largest p(σ) (then ξ, then r).
+    pub spikes: SpikeState,
+    /// aRNs of the depth type firing in this step (Eq. (11)), of the same contact.
     pub r_eff: f64,
-    pub r_v: f64,
-    pub xi: f64,
     /// Mechanical pain class (I..IV; 1..=4 in the CSV): the robot's.
     pub pain_class: PainClass,
-    /// Class of each tissue patch of `robot.patches` (in its map order); empty for the one
-    /// fingertip of `robot.tissue_geoms`.
+    /// Class of each tissue patch (patch order: [`StepRecord::patches`]); empty for a
+    /// controller that classifies no patch.
     pub patch_classes: &'a [PainClass],
-    /// Depth, force and stress of each tissue patch of `robot.patches` (in its map order);
-    /// empty for the one fingertip of `robot.tissue_geoms`.
+    /// Depth, force and stress of each tissue patch (the fingertip of
+    /// `robot.tissue_geoms` is the one patch; else `robot.patches` in name order).
     pub patches: &'a [PatchReading],
     /// Each contact the skin felt this step (one per patch and touching body, deepest
-    /// first); empty for the one fingertip of `robot.tissue_geoms` (see
-    /// [`StepRecord::contact`]).
+    /// first).
     pub skin_contacts: &'a [SkinContactViz],
+    /// Contacts each patch could not feel (more than its `max_contacts` at once), patch
+    /// order; empty for a controller without patches.
+    pub overflow: &'a [Overflow],
+    /// What each contact slot of the nervous system felt (patch by patch, slot by slot:
+    /// key, depth, radius), enough to replay the run's perception; empty for a controller
+    /// without slots.
+    pub felt: &'a [Felt],
     /// Thermal pain class (normal, hot; 1..=2 in the CSV).
     pub thermal_class: ThermalClass,
     /// Joint positions q, rad (or m for the 1-DoF rig).
@@ -89,6 +99,15 @@ pub struct PatchReading {
     pub force_n: f64,
     /// Largest mean Hertz pressure among the patch's contacts, Pa.
     pub stress_pa: f64,
+}
+
+impl PatchReading {
+    /// Adds one contact's measurement: deepest depth, summed force, largest stress.
+    pub fn add(&mut self, c: &SkinContactViz) {
+        self.depth_m = self.depth_m.max(c.depth_m);
+        self.force_n += c.force_n;
+        self.stress_pa = self.stress_pa.max(c.stress_pa);
+    }
 }
 
 /// One skin contact for drawing: where it is, which patch feels it, how hard.

@@ -1,6 +1,8 @@
 //! [`SummaryRecorder`]: the `--summary` JSON of a run, built from the steps and events every
 //! other sink receives (peaks, saturated steps, transitions, final classes).
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use super::{
@@ -108,6 +110,25 @@ pub struct Summary {
     /// Per tissue patch, for scenarios with `robot.patches` (absent otherwise).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub patches: Vec<PatchSummary>,
+    /// The patches that could not feel every contact (more than their `max_contacts` at
+    /// once), by name (`fingertip` for `robot.tissue_geoms`); absent when every contact was
+    /// felt.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub overflowed: BTreeMap<String, Overflowed>,
+    /// Patch names in patch-id order (for `overflowed`).
+    #[serde(skip)]
+    patch_names: Vec<String>,
+}
+
+/// Contacts a patch could not feel ([`super::Overflow`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct Overflowed {
+    /// Distinct contacts not felt (a contact counts once per unbroken run of unfelt steps).
+    pub contacts: u64,
+    /// Steps in which at least one contact was not felt.
+    pub steps: u64,
+    /// Simulated time of the first such step, s.
+    pub first_t_s: f64,
 }
 
 /// A sink that accumulates a [`Summary`]; [`SummaryRecorder::summary`] completes it with how
@@ -135,6 +156,12 @@ impl SummaryRecorder {
                 mujoco_warnings: Vec::new(),
                 final_pain_class: PainClass::I,
                 final_thermal_class: ThermalClass::Normal,
+                overflowed: BTreeMap::new(),
+                patch_names: if scenario.robot.patches.is_empty() {
+                    vec![crate::prepare::FINGERTIP.to_owned()]
+                } else {
+                    scenario.robot.patches.keys().cloned().collect()
+                },
                 patches: scenario
                     .robot
                     .patches
@@ -167,17 +194,28 @@ impl SummaryRecorder {
 impl Recorder for SummaryRecorder {
     fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
         let s = &mut self.summary;
-        // With patches the record's leading values are the first patch's; the run's peak is
-        // the whole skin's.
-        let readings = r
-            .patches
-            .iter()
-            .map(|p| (p.depth_m, p.force_n, p.stress_pa));
-        let leading = std::iter::once((r.depth_m, r.force_n, r.stress_pa));
-        for (depth_m, force_n, stress_pa) in leading.chain(readings) {
-            s.peak.depth_m = s.peak.depth_m.max(depth_m);
-            s.peak.force_n = s.peak.force_n.max(force_n);
-            s.peak.stress_pa = s.peak.stress_pa.max(stress_pa);
+        // The run's peak: each quantity's largest value on any one patch.
+        for p in r.patches {
+            s.peak.depth_m = s.peak.depth_m.max(p.depth_m);
+            s.peak.force_n = s.peak.force_n.max(p.force_n);
+            s.peak.stress_pa = s.peak.stress_pa.max(p.stress_pa);
+        }
+        for (o, name) in r.overflow.iter().zip(&s.patch_names) {
+            if o.steps == 0 {
+                continue;
+            }
+            match s.overflowed.get_mut(name.as_str()) {
+                Some(e) => (e.contacts, e.steps) = (o.contacts, o.steps),
+                // Allocates only in the first step a patch overflows.
+                None => {
+                    let first = Overflowed {
+                        contacts: o.contacts,
+                        steps: o.steps,
+                        first_t_s: r.t_s,
+                    };
+                    s.overflowed.insert(name.clone(), first);
+                }
+            }
         }
         if r.saturated > 0 {
             s.saturated_steps += 1;

@@ -3,6 +3,7 @@
 use std::sync::Arc;
 
 use crate::controller::Output;
+use crate::prepare::ResolvedPatch;
 use crate::record::{ClassChange, Event, EventKind, PainClass, ThermalClass};
 use crate::script::{clone_with_room, Fired};
 
@@ -21,6 +22,10 @@ pub(super) struct EventTracker {
     /// (`patch forearm: I → II`), indexed [from][to], made once.
     patch_class: Vec<PainClass>,
     patch_notes: Vec<[[Arc<str>; 4]; 4]>,
+    /// Per patch: its name and pool size, and whether a contact has already gone unfelt
+    /// (the overflow warning is given once per patch).
+    patch_pools: Vec<(Arc<str>, usize)>,
+    overflowed: Vec<bool>,
 }
 
 impl Clone for EventTracker {
@@ -31,36 +36,45 @@ impl Clone for EventTracker {
             contact_lost: Arc::clone(&self.contact_lost),
             patch_class: self.patch_class.clone(),
             patch_notes: self.patch_notes.clone(),
+            patch_pools: self.patch_pools.clone(),
+            overflowed: self.overflowed.clone(),
             ..*self
         }
     }
 }
 
 impl EventTracker {
-    /// A tracker for `script_events` scripted events and the skin `patches` (names, in
-    /// patch-id order; empty for the fingertip form).
-    pub(super) fn new(script_events: usize, patches: &[&str]) -> Self {
+    /// A tracker for `script_events` scripted events and the tissue `patches` (patch-id
+    /// order). `class_notes`: each patch's class change is an event (a declared skin,
+    /// `robot.patches`; the paper's one fingertip reports the robot's transitions only).
+    pub(super) fn new(script_events: usize, patches: &[ResolvedPatch], class_notes: bool) -> Self {
         let classes = [PainClass::I, PainClass::II, PainClass::III, PainClass::IV];
-        let patch_notes = patches
+        let noted = if class_notes { patches } else { &[] };
+        let patch_notes = noted
             .iter()
-            .map(|name| {
+            .map(|p| {
                 classes.map(|from| {
-                    classes.map(|to| Arc::from(format!("patch {name}: {from} → {to}").as_str()))
+                    classes.map(|to| Arc::from(format!("patch {}: {from} → {to}", p.name).as_str()))
                 })
             })
             .collect();
         EventTracker {
-            // Every scripted label, contact, a note per patch, two transitions, a fault, a
-            // divergence.
-            list: Vec::with_capacity(script_events + patches.len() + 5),
+            // Every scripted label, contact, a note and an overflow warning per patch, two
+            // transitions, a fault, a divergence.
+            list: Vec::with_capacity(script_events + 2 * patches.len() + 5),
             pain: PainClass::I,
             thermal: ThermalClass::Normal,
             in_contact: false,
             fault: false,
             contact_begins: Arc::from("tissue contact begins"),
             contact_lost: Arc::from("contact lost"),
-            patch_class: vec![PainClass::I; patches.len()],
+            patch_class: vec![PainClass::I; noted.len()],
             patch_notes,
+            patch_pools: patches
+                .iter()
+                .map(|p| (Arc::from(p.name.as_str()), p.spec.max_contacts))
+                .collect(),
+            overflowed: vec![false; patches.len()],
         }
     }
 
@@ -103,6 +117,22 @@ impl EventTracker {
                     t_s: t,
                     kind: EventKind::Note(note),
                 });
+            }
+        }
+        // The first step in which a patch could not feel a contact: one warning per patch.
+        for (i, o) in out.overflow.iter().enumerate() {
+            let (Some(done), Some((name, max))) =
+                (self.overflowed.get_mut(i), self.patch_pools.get(i))
+            else {
+                break;
+            };
+            if o.now > 0 && !*done {
+                *done = true;
+                let (n, s) = (o.now, if o.now == 1 { "" } else { "s" });
+                let text = format!(
+                    "patch {name}: {n} contact{s} not felt (more than max_contacts = {max} at once)"
+                );
+                self.push(k, t, EventKind::Warning(text));
             }
         }
         if out.pain != self.pain {

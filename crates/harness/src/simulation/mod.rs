@@ -3,10 +3,11 @@
 //! One control step ([`Simulation::step`]):
 //! 1. the script applies the events due at t = k·T_s (and the actions given with
 //!    [`Simulation::act`] since the last step); a human reset resets the controller;
-//! 2. `mj_step1` (kinematics, collisions), then the tissue sensor reads δ, the contact point,
-//!    u_c, J_c, M(q) and τ_G(q) ([`crate::sense`]); the thermal sensor advances T_AC;
+//! 2. `mj_step1` (kinematics, collisions), then the tissue sensor reads M(q), τ_G(q) and
+//!    each contact of each tissue patch: δ, the contact point, u_c, J_c ([`crate::sense`]);
+//!    the thermal sensor advances T_AC;
 //! 3. the [`Controller`] turns robot state, contact stimuli and T_AC into joint torques;
-//! 4. `mj_step2` (actuation, contact forces, integration); the sensor reads the contact
+//! 4. `mj_step2` (actuation, contact forces, integration); the sensor reads each contact's
 //!    force and stress of this step;
 //! 5. the step's record and events (script labels, contact begins/lost, pain-class
 //!    transitions, aRNS input faults, divergence) are returned.
@@ -27,13 +28,12 @@ use serde::Serialize;
 use crate::catalog::Catalog;
 use crate::controller::{
     ArnsController, BaselineController, ContactStimulus, Controller, ControllerInput,
-    FINGERTIP_PATCH,
 };
 use crate::prepare::{PrepareError, Prepared};
 use crate::record::{Event, StepRecord};
 use crate::scenario::{Action, ControllerKind, ScenarioError};
 use crate::script::Script;
-use crate::sense::{ContactSample, TissueSensor};
+use crate::sense::TissueSensor;
 use crate::thermal::ThermalSensor;
 
 /// How a run ended.
@@ -153,8 +153,6 @@ pub struct Simulation {
     controller: Box<dyn Controller>,
     sensor: TissueSensor,
     state: LoopState,
-    /// Effective tissue/object modulus E* for the fingertip's Hertz stress, Pa.
-    e_star: f64,
     /// The controller and loop state at step 0, for [`Simulation::reset`] (MuJoCo's state
     /// at step 0 is the keyframe's: no second `mjData` is kept).
     initial: Box<(Box<dyn Controller>, LoopState)>,
@@ -169,47 +167,30 @@ const _: () = {
 /// The scenario's own controller (`Scenario::controller`).
 fn scenario_controller(prep: &Prepared) -> Result<Box<dyn Controller>, SimError> {
     let sc = &prep.scenario;
-    let r_default = sc.robot.default_object_radius_m;
-    let config_error = |e| SimError::Start {
-        message: format!("aRNS configuration: {e}"),
-    };
     Ok(match sc.controller {
-        ControllerKind::Arns if !sc.robot.patches.is_empty() => {
-            let patches: Vec<arns_core::skin::PatchSpec> = sc
-                .robot
-                .patches
-                .values()
-                .map(|p| p.spec(&sc.arns))
-                .collect();
+        ControllerKind::Arns => {
+            let patches: Vec<_> = prep.patches().iter().map(|p| p.spec.clone()).collect();
             Box::new(
-                ArnsController::with_skin(
-                    &sc.arns,
-                    &patches,
-                    prep.q_task(),
-                    sc.timestep_s,
-                    r_default,
-                )
-                .map_err(|e| {
-                    // Name the patch: Skin's paths are patches[i].…, the scenario's a map.
-                    let names: Vec<&String> = sc.robot.patches.keys().collect();
-                    let mut m = format!("aRNS configuration: {e}");
-                    for (i, n) in names.iter().enumerate() {
-                        m = m.replace(&format!("patches[{i}]"), &format!("robot.patches.{n}"));
-                    }
-                    SimError::Start { message: m }
-                })?,
+                ArnsController::with_skin(&sc.arns, &patches, prep.q_task(), sc.timestep_s)
+                    .map_err(|e| {
+                        // Name the patch: Skin's paths are patches[i].…, the scenario's a map.
+                        let mut m = format!("aRNS configuration: {e}");
+                        for (i, p) in prep.patches().iter().enumerate() {
+                            m = m.replace(
+                                &format!("patches[{i}]"),
+                                &format!("robot.patches.{}", p.name),
+                            );
+                        }
+                        SimError::Start { message: m }
+                    })?,
             )
         }
-        ControllerKind::Arns => Box::new(
-            ArnsController::new(&sc.arns, prep.q_task(), sc.timestep_s, r_default)
-                .map_err(config_error)?,
-        ),
         ControllerKind::Baseline(cfg) => Box::new(BaselineController::new(
             &cfg,
             &sc.arns,
             prep.q_task(),
             sc.timestep_s,
-            r_default,
+            sc.robot.default_object_radius_m,
         )),
     })
 }
@@ -248,71 +229,41 @@ impl Simulation {
         if let Some(k) = prep.keyframe {
             data.reset_to_keyframe(k).map_err(start_error)?;
         }
-        let sensor = if sc.robot.patches.is_empty() {
-            TissueSensor::new(
-                &prep.model,
-                &sc.robot.tissue_geoms,
-                prep.dof_adr.clone(),
-                sc.robot.default_object_radius_m,
-                &prep.origin_name,
-            )
-        } else {
-            let patches: Vec<_> = sc.robot.patches.iter().collect();
-            TissueSensor::with_patches(
-                &prep.model,
-                &patches,
-                &sc.arns,
-                prep.dof_adr.clone(),
-                sc.robot.default_object_radius_m,
-                &prep.origin_name,
-            )
-        }
-        .map_err(start_error)?;
+        let sensor = TissueSensor::new(
+            &prep.model,
+            prep.patches(),
+            prep.dof_adr.clone(),
+            sc.robot.default_object_radius_m,
+        );
         let script = Script::new(sc, &prep.model, &prep.origin_name).map_err(start_error)?;
         let n = prep.n_joints();
+        let slots = prep.patches().iter().map(|p| p.spec.max_contacts).sum();
         let thermal = ThermalSensor::new(sc.thermal_sensor, sc.timestep_s);
         let state = LoopState {
             k: 0,
             fired: script.fired(),
             events: EventTracker::new(
                 sc.events.len(),
-                &sc.robot
-                    .patches
-                    .keys()
-                    .map(String::as_str)
-                    .collect::<Vec<_>>(),
+                prep.patches(),
+                !sc.robot.patches.is_empty(),
             ),
             t_ac: thermal.t_ac(),
             thermal,
             script,
             q: vec![0.0; n],
             qdot: vec![0.0; n],
-            sample: ContactSample::default(),
             // One entry per contact the skin can feel at once (the sensor grows the list only
             // if a step has more (patch, body) pairs than that).
-            contacts: vec![
-                ContactStimulus::new(FINGERTIP_PATCH, n);
-                sc.robot
-                    .patches
-                    .values()
-                    .map(|p| p.max_contacts)
-                    .sum::<usize>()
-                    .max(1)
-            ],
+            contacts: vec![ContactStimulus::new(0, n); slots],
             n_contacts: 0,
-            measured: (0.0, 0.0),
-            force_in_world: [0.0; 3],
-            patch_readings: vec![crate::record::PatchReading::default(); sc.robot.patches.len()],
-            skin_contacts: vec![
-                crate::record::SkinContactViz::default();
-                sc.robot.patches.values().map(|p| p.max_contacts).sum()
-            ],
-            n_skin: 0,
+            patch_readings: vec![crate::record::PatchReading::default(); prep.patches().len()],
+            skin: crate::record::PatchReading::default(),
+            measured: vec![crate::record::SkinContactViz::default(); slots],
+            n_measured: 0,
             divergence_counts: DIVERGENCE_WARNINGS.map(|(w, _)| data.warning_count(w)),
             ended: None,
         };
         Ok(Simulation {
-            e_star: arns_core::tissue::Tissue::new(&sc.arns.tissue).effective_modulus_pa(),
             prep: prep.clone(),
             data,
             initial: Box::new((controller.clone_box(), state.clone())),
@@ -345,28 +296,23 @@ impl Simulation {
         if let Err(e) = self.data.step1() {
             return Err(fail(st, e));
         }
-        st.sample = match self.sensor.sample(&self.data) {
-            Ok(s) => s,
+        let sensed = self.sensor.sense(
+            &self.data,
+            &mut st.contacts,
+            &st.measured[..st.n_measured],
+            dt,
+        );
+        st.n_contacts = match sensed {
+            Ok(n) => n,
             Err(e) => return Err(fail(st, e)),
         };
         st.read_robot(&self.data, &self.prep);
+        // The thermal sensor touches the deepest contact's object.
         let ambient = self.prep.scenario.thermal_sensor.ambient_celsius;
-        let touching = st.sample.in_contact.then(|| {
-            st.script
-                .temperature_of(st.sample.object_body)
-                .unwrap_or(ambient)
-        });
+        let touching = st.contacts[..st.n_contacts]
+            .first()
+            .map(|c| st.script.temperature_of(c.object_body).unwrap_or(ambient));
         st.t_ac = st.thermal.step(touching);
-        if self.prep.scenario.robot.patches.is_empty() {
-            st.fill_contacts(&self.sensor, dt);
-        } else {
-            st.n_contacts = self.sensor.sample_patches(
-                &self.data,
-                &mut st.contacts,
-                &st.skin_contacts[..st.n_skin],
-                dt,
-            );
-        }
         let input = ControllerInput {
             t_s: t,
             q: &st.q,
@@ -392,16 +338,9 @@ impl Simulation {
         if let Err(e) = self.data.step2() {
             return Err(fail(st, e));
         }
-        if self.prep.scenario.robot.patches.is_empty() {
-            let (force_n, stress_pa, force_w) =
-                self.sensor.forces(&self.data, &st.sample, self.e_star);
-            st.measured = (force_n, stress_pa);
-            st.force_in_world = force_w;
-        } else {
-            st.measure_skin(&self.sensor, &self.data);
-        }
+        st.measure(&self.sensor, &self.data);
         st.events
-            .after_step(k, t, &mut st.fired, st.sample.in_contact, out);
+            .after_step(k, t, &mut st.fired, st.n_contacts > 0, out);
         st.check_divergence(&self.data, k, t, tau_finite);
         st.k += 1;
         let st = &self.state;
@@ -484,11 +423,6 @@ impl Simulation {
     /// The contact stimuli the controller received in the latest step (deepest first).
     pub fn contacts(&self) -> &[ContactStimulus] {
         &self.state.contacts[..self.state.n_contacts]
-    }
-
-    /// The tissue sensor's reading of the latest step (after `mj_step1`).
-    pub fn contact_sample(&self) -> &ContactSample {
-        &self.state.sample
     }
 
     /// T_AC of the latest step, counts.

@@ -2,7 +2,6 @@
 //! MuJoCo's data and the controller, and the per-step work on it (robot state, contact
 //! stimuli, divergence check, the step record).
 
-use arns_core::spiking::Channel as SpikeChannel;
 use mujoco::{Data, Warning};
 
 use super::events::EventTracker;
@@ -11,7 +10,7 @@ use crate::controller::{ContactStimulus, Output};
 use crate::prepare::Prepared;
 use crate::record::{ContactViz, EventKind, PatchReading, SkinContactViz, StepRecord};
 use crate::script::{Fired, Script};
-use crate::sense::{ContactSample, TissueSensor};
+use crate::sense::TissueSensor;
 use crate::thermal::ThermalSensor;
 
 /// MuJoCo warnings that end a run as diverged, with what they mean.
@@ -43,18 +42,17 @@ pub(super) struct LoopState {
     pub(super) thermal: ThermalSensor,
     pub(super) q: Vec<f64>,
     pub(super) qdot: Vec<f64>,
-    pub(super) sample: ContactSample,
-    /// Preallocated stimuli (one per patch); the first `n_contacts` are this step's.
+    /// Preallocated stimuli (one per contact slot of the skin); the first `n_contacts` are
+    /// this step's, deepest first.
     pub(super) contacts: Vec<ContactStimulus>,
     pub(super) n_contacts: usize,
-    /// Normal force (N) and stress (Pa) measured at the end of the previous step.
-    pub(super) measured: (f64, f64),
-    pub(super) force_in_world: [f64; 3],
-    /// With `robot.patches`: each patch's reading and each felt contact's measurement after
-    /// this step's `mj_step2` (the first `n_skin`; the next step's previous contacts).
+    /// Each patch's reading, the whole skin's, and each contact's measurement after this
+    /// step's `mj_step2` (the first `n_measured`: the next step's previous contacts, which
+    /// carry δ, F and σ over to the next step's stimuli).
     pub(super) patch_readings: Vec<PatchReading>,
-    pub(super) skin_contacts: Vec<SkinContactViz>,
-    pub(super) n_skin: usize,
+    pub(super) skin: PatchReading,
+    pub(super) measured: Vec<SkinContactViz>,
+    pub(super) n_measured: usize,
     pub(super) t_ac: f64,
     pub(super) events: EventTracker,
     pub(super) divergence_counts: [i32; 4],
@@ -88,45 +86,20 @@ impl LoopState {
         }
     }
 
-    /// This step's stimuli from the sensor's sample (one patch: at most one stimulus).
-    pub(super) fn fill_contacts(&mut self, sensor: &TissueSensor, dt: f64) {
-        let s = &self.sample;
-        let c = &mut self.contacts[0];
-        let prev_depth = if self.n_contacts > 0 { c.depth_m } else { 0.0 };
-        if !s.in_contact {
-            self.n_contacts = 0;
-            return;
-        }
-        c.depth_m = s.depth_m;
-        c.depth_rate_m_per_s = (s.depth_m - prev_depth) / dt;
-        (c.force_n, c.stress_pa) = self.measured;
-        c.object_radius_m = s.object_radius_m;
-        c.hertz_radius_m = s.hertz_radius_m;
-        c.point_in_world = s.point_in_world;
-        c.normal = s.u_c;
-        c.jacobian.copy_from(&sensor.jacobian);
-        c.object_body = s.object_body;
-        self.n_contacts = 1;
-    }
-
-    /// After `mj_step2` with `robot.patches`: each contact's and patch's force and stress.
-    /// The record's leading force and stress are the first patch's ([`LoopState::record`]
-    /// takes its contact from `skin_contacts`).
-    pub(super) fn measure_skin(&mut self, sensor: &TissueSensor, data: &Data) {
+    /// After `mj_step2`: each contact's, each patch's and the whole skin's force and stress.
+    pub(super) fn measure(&mut self, sensor: &TissueSensor, data: &Data) {
         let n = self.n_contacts;
-        if self.skin_contacts.len() < n {
+        if self.measured.len() < n {
             // More (patch, body) pairs than the pools hold: only in such a step.
-            self.skin_contacts.resize(n, SkinContactViz::default());
+            self.measured.resize(n, SkinContactViz::default());
         }
-        sensor.patch_forces(
+        self.skin = sensor.measure(
             data,
             &self.contacts[..n],
-            &mut self.skin_contacts[..n],
+            &mut self.measured[..n],
             &mut self.patch_readings,
         );
-        self.n_skin = n;
-        let first = self.patch_readings.first().copied().unwrap_or_default();
-        self.measured = (first.force_n, first.stress_pa);
+        self.n_measured = n;
     }
 
     /// Divergence: a MuJoCo warning that means the simulated state or the commanded law is
@@ -163,45 +136,32 @@ impl LoopState {
         out: &'a Output,
         data: &'a Data,
     ) -> StepRecord<'a> {
-        let s = &out.spikes;
-        let (force_n, stress_pa) = self.measured;
-        let skin = !self.patch_readings.is_empty();
-        let skin_contacts = &self.skin_contacts[..self.n_skin];
-        let contact = if skin {
-            // The first patch's deepest contact (the list is deepest first).
-            skin_contacts
-                .iter()
-                .find(|c| c.patch == 0)
-                .map(|c| ContactViz {
-                    point_in_world: c.point_in_world,
-                    force_in_world: c.force_in_world,
-                })
-        } else {
-            self.sample.in_contact.then_some(ContactViz {
-                point_in_world: self.sample.point_in_world,
-                force_in_world: self.force_in_world,
-            })
-        };
+        let first = self.patch_readings.first().copied().unwrap_or_default();
+        let skin_contacts = &self.measured[..self.n_measured];
+        // The first patch's deepest contact (the list is deepest first).
+        let contact = skin_contacts
+            .iter()
+            .find(|c| c.patch == 0)
+            .map(|c| ContactViz {
+                point_in_world: c.point_in_world,
+                force_in_world: c.force_in_world,
+            });
         StepRecord {
             step: k,
             t_s: t,
-            depth_m: if skin {
-                self.patch_readings[0].depth_m
-            } else {
-                self.sample.depth_m
-            },
-            force_n,
-            stress_pa,
+            depth_m: first.depth_m,
+            force_n: first.force_n,
+            stress_pa: first.stress_pa,
+            skin: self.skin,
             t_ac: self.t_ac,
-            p_sigma: s[SpikeChannel::P],
-            r_delta: s[SpikeChannel::R],
+            spikes: out.spikes,
             r_eff: out.r_eff,
-            r_v: s[SpikeChannel::Rv],
-            xi: s[SpikeChannel::Xi],
             pain_class: out.pain,
             patch_classes: &out.patch_classes,
             patches: &self.patch_readings,
             skin_contacts,
+            overflow: &out.overflow,
+            felt: &out.felt,
             thermal_class: out.thermal,
             q: &self.q,
             q_d: out.q_d.as_slice(),
