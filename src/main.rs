@@ -494,6 +494,15 @@ fn print_summary(s: &Summary, rrd: Option<&Path>, csv: Option<&Path>, summary: O
     if s.patches.is_empty() {
         println!("  {}", peaks(&s.peak));
     }
+    for (name, o) in &s.overflowed {
+        println!(
+            "  patch {name}: {} contact{} not felt, in {} steps from t = {:.3} s (more contacts at once than its max_contacts)",
+            o.contacts,
+            if o.contacts == 1 { "" } else { "s" },
+            o.steps,
+            o.first_t_s
+        );
+    }
     println!(
         "  final class: pain {}, thermal {}",
         s.final_pain_class, s.final_thermal_class

@@ -19,8 +19,10 @@
 //! 4. [`control`] (Sec. III): the pain-based impedance controller (Eq. (15)) adapting q_d
 //!    (Eqs. (16)–(18)), K_d (Eqs. (19)–(20)) and τ_ff (Eqs. (21)–(25)); class IV is gravity
 //!    compensation plus damping.
-//! 5. [`nervous`]: [`Perception`] (1–3, for sensor replay) and [`Nervous`] (1–4), with input
-//!    checking and a passive safe state on any fault.
+//! 5. [`skin`]: the composed step over tissue patches and their contact slots: [`Skin`]
+//!    (1–4) and [`SkinPerception`] (1–3, for sensor replay), with input checking and a
+//!    passive safe state on any fault, written once. [`nervous`]: the paper's one contact,
+//!    [`Nervous`] and [`Perception`], a skin of one patch with one slot.
 //!
 //! [`config`] holds the serde configuration; `ArnsConfig::default()` reproduces the paper.
 //! Where the paper is unclear, the module docs state the reading taken (search `reading`).

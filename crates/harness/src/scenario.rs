@@ -114,8 +114,10 @@ pub struct PatchDef {
     /// The patch's class thresholds; default: `arns.interpretation`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interpretation: Option<arns_core::config::InterpretationConfig>,
-    /// Contacts felt at once on the patch (1–64); more are not felt, deepest first (a
-    /// warning names the patch once).
+    /// Contacts felt at once on the patch (1–64, one per touching body). A contact keeps
+    /// its slot while it lasts; a new one takes a free slot, deepest first, or a released
+    /// one; more at once are not felt: a warning event names the patch the first time, and
+    /// the summary's `overflowed` counts them (distinct contacts and steps).
     #[serde(default = "default_max_contacts")]
     #[schemars(range(min = 1, max = 64))]
     pub max_contacts: usize,

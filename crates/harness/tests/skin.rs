@@ -355,3 +355,174 @@ fn every_patch_class_change_is_an_event_naming_its_patch() {
         ]
     );
 }
+
+/// tests/data/scenarios/pinch-overflow.json (the forearm pad feels 2 contacts at once) with
+/// the forearm's `max_contacts` set to `max`.
+fn pinch_overflow(max: usize) -> Prepared {
+    let file = common::root().join("tests/data/scenarios/pinch-overflow.json");
+    let mut loaded = common::FILES
+        .load_scenario(file.to_str().expect("utf-8 path"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    loaded.scenario.model = common::root()
+        .join("models")
+        .join(&loaded.scenario.model)
+        .to_string_lossy()
+        .into_owned();
+    let forearm = loaded
+        .scenario
+        .robot
+        .patches
+        .get_mut("forearm")
+        .expect("forearm");
+    forearm.max_contacts = max;
+    Prepared::new(&common::FILES, loaded).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Each overflow warning of a run, the summary's `overflowed` and the forearm's overflow in
+/// the last record.
+fn run_overflow(
+    prep: &Prepared,
+) -> (
+    Vec<String>,
+    harness::record::summary::Summary,
+    arns_core::skin::Overflow,
+) {
+    use harness::record::Recorder;
+    let forearm = patch_index(prep, "forearm");
+    let mut sim = Simulation::new(prep).unwrap();
+    let mut summary = harness::record::summary::SummaryRecorder::new(&prep.scenario);
+    let (mut warnings, mut last) = (Vec::new(), Default::default());
+    for _ in 0..prep.scenario.steps() {
+        let out = sim.step().unwrap();
+        summary.record_step(&out.record).unwrap();
+        last = out.record.overflow[forearm];
+        for e in out.events {
+            if let harness::record::EventKind::Warning(w) = &e.kind {
+                warnings.push(format!("{:.3} s: {w}", e.t_s));
+            }
+        }
+    }
+    let s = summary.summary(harness::simulation::Status::Completed, Vec::new());
+    (warnings, s, last)
+}
+
+#[test]
+fn a_third_contact_on_a_pad_of_two_is_reported_once_and_counted() {
+    let (warnings, s, last) = run_overflow(&pinch_overflow(2));
+    assert_eq!(
+        warnings,
+        ["2.606 s: patch forearm: 1 contact not felt (more than max_contacts = 2 at once)"],
+        "one warning, when it first happens"
+    );
+    let o = s.overflowed.get("forearm").expect("forearm overflowed");
+    // The ball touches the pad for 35 steps (2.606–2.640 s) while both pinch spheres hold.
+    assert_eq!((o.contacts, o.steps, o.first_t_s), (1, 35, 2.606));
+    assert_eq!((last.contacts, last.steps), (1, 35));
+    assert_eq!(
+        s.overflowed.len(),
+        1,
+        "no other patch overflowed: {:?}",
+        s.overflowed
+    );
+    let json = serde_json::to_value(&s).unwrap();
+    assert_eq!(json["overflowed"]["forearm"]["contacts"], 1);
+}
+
+#[test]
+fn a_pad_of_three_feels_all_three_contacts() {
+    let (warnings, s, last) = run_overflow(&pinch_overflow(3));
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert!(s.overflowed.is_empty(), "{:?}", s.overflowed);
+    assert_eq!(last, Default::default());
+    let json = serde_json::to_value(&s).unwrap();
+    assert!(
+        json.get("overflowed").is_none(),
+        "absent when every contact is felt"
+    );
+}
+
+/// A 1-DoF slide carrying three capsule pads (a, b, c), each pressed 1 mm deep by `per_pad`
+/// mocap spheres 30 mm apart: 3 × `per_pad` contacts at once from the first step.
+fn many_contacts_model(dir: &std::path::Path, per_pad: usize) -> std::path::PathBuf {
+    let mut spheres = String::new();
+    for (p, y) in [("a", -0.3), ("b", 0.0), ("c", 0.3)] {
+        for i in 0..per_pad {
+            let x = -0.45 + 0.03 * i as f64;
+            spheres += &format!(
+                "<body name=\"s_{p}{i}\" mocap=\"true\" pos=\"{x} {y} 0.059\"><geom type=\"sphere\" size=\"0.01\"/></body>\n"
+            );
+        }
+    }
+    let xml = format!(
+        r#"<mujoco model="many_contacts">
+  <option timestep="0.001" gravity="0 0 0"/>
+  <worldbody>
+    <body name="sled">
+      <joint name="slide" type="slide" axis="1 0 0" damping="1"/>
+      <inertial pos="0 0 0" mass="1" diaginertia="0.1 0.1 0.1"/>
+      <geom name="pad_a" type="capsule" fromto="-0.5 -0.3 0 0.5 -0.3 0" size="0.05"/>
+      <geom name="pad_b" type="capsule" fromto="-0.5 0 0 0.5 0 0" size="0.05"/>
+      <geom name="pad_c" type="capsule" fromto="-0.5 0.3 0 0.5 0.3 0" size="0.05"/>
+    </body>
+    {spheres}
+  </worldbody>
+  <actuator><motor name="m" joint="slide"/></actuator>
+</mujoco>"#
+    );
+    let path = dir.join("many_contacts.xml");
+    std::fs::write(&path, xml).unwrap();
+    path
+}
+
+fn many_contacts_scenario(model: &std::path::Path, max_a: usize, max: usize) -> Prepared {
+    let json = serde_json::json!({
+        "name": "many-contacts",
+        "model": model.to_str().unwrap(),
+        "duration_s": 0.005,
+        "timestep_s": 0.001,
+        "robot": {
+            "joints": ["slide"],
+            "actuators": ["m"],
+            "patches": {
+                "a": {"geoms": ["pad_a"], "max_contacts": max_a},
+                "b": {"geoms": ["pad_b"], "max_contacts": max},
+                "c": {"geoms": ["pad_c"], "max_contacts": max}
+            }
+        }
+    });
+    Prepared::from_json(&common::FILES, &json.to_string()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn more_than_64_contacts_across_patches_are_all_felt() {
+    let dir = std::env::temp_dir().join(format!("arns-many-contacts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = many_contacts_model(&dir, 30);
+    let mut sim = Simulation::new(&many_contacts_scenario(&model, 30, 30)).unwrap();
+    for _ in 0..5 {
+        let out = sim.step().unwrap();
+        let rec = &out.record;
+        assert_eq!(sim.contacts().len(), 90, "90 (patch, body) contacts");
+        assert_eq!(rec.felt.len(), 90, "90 slots");
+        let felt = rec.felt.iter().filter(|f| f.key.is_some()).count();
+        assert_eq!(felt, 90, "every contact felt at step {}", rec.step);
+        assert!(rec.overflow.iter().all(|o| o.now == 0 && o.contacts == 0));
+        for (f, p) in rec.felt.iter().zip(0..) {
+            assert!(
+                (f.depth_m - 1e-3).abs() < 1e-9,
+                "slot {p}: depth {}",
+                f.depth_m
+            );
+        }
+    }
+    // The same with one slot fewer on pad a: exactly one contact there is not felt.
+    let mut sim = Simulation::new(&many_contacts_scenario(&model, 29, 30)).unwrap();
+    let out = sim.step().unwrap();
+    assert_eq!(
+        out.record.felt.iter().filter(|f| f.key.is_some()).count(),
+        89
+    );
+    assert_eq!(out.record.overflow[0].now, 1);
+    assert_eq!(out.record.overflow[1].now + out.record.overflow[2].now, 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
