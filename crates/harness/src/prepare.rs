@@ -152,6 +152,14 @@ impl Prepared {
         &self.patches
     }
 
+    /// Whether the scenario declares a skin (`robot.patches`): its outputs then show every
+    /// patch (CSV columns, summary entries, printed lines, class-change events, Rerun
+    /// views). The paper's fingertip (`robot.tissue_geoms`) runs the same pipeline as a
+    /// one-patch skin and keeps the outputs it always had.
+    pub fn declares_skin(&self) -> bool {
+        !self.scenario.robot.patches.is_empty()
+    }
+
     /// The MuJoCo geom ids of each tissue patch, in `robot.patches` (name) order; with
     /// `robot.tissue_geoms` the one entry is the fingertip's geoms.
     pub fn patch_geoms(&self) -> &[Vec<usize>] {

@@ -477,9 +477,12 @@ fn many_contacts_model(dir: &std::path::Path, per_pad: usize) -> std::path::Path
 fn many_contacts_scenario(model: &std::path::Path, max_a: usize, max: usize) -> Prepared {
     let json = serde_json::json!({
         "name": "many-contacts",
+        "description": "three pads on a slide, 30 spheres pressing each",
         "model": model.to_str().unwrap(),
         "duration_s": 0.005,
         "timestep_s": 0.001,
+        "arns": arns_core::ArnsConfig::default(),
+        "events": [],
         "robot": {
             "joints": ["slide"],
             "actuators": ["m"],
@@ -500,14 +503,15 @@ fn more_than_64_contacts_across_patches_are_all_felt() {
     let model = many_contacts_model(&dir, 30);
     let mut sim = Simulation::new(&many_contacts_scenario(&model, 30, 30)).unwrap();
     for _ in 0..5 {
-        let out = sim.step().unwrap();
-        let rec = &out.record;
+        let rec = sim.step().unwrap().record;
+        let (felt_slots, overflow) = (rec.felt.to_vec(), rec.overflow.to_vec());
         assert_eq!(sim.contacts().len(), 90, "90 (patch, body) contacts");
-        assert_eq!(rec.felt.len(), 90, "90 slots");
-        let felt = rec.felt.iter().filter(|f| f.key.is_some()).count();
-        assert_eq!(felt, 90, "every contact felt at step {}", rec.step);
-        assert!(rec.overflow.iter().all(|o| o.now == 0 && o.contacts == 0));
-        for (f, p) in rec.felt.iter().zip(0..) {
+        let rec = (felt_slots, overflow);
+        assert_eq!(rec.0.len(), 90, "90 slots");
+        let felt = rec.0.iter().filter(|f| f.key.is_some()).count();
+        assert_eq!(felt, 90, "every contact felt");
+        assert!(rec.1.iter().all(|o| o.now == 0 && o.contacts == 0));
+        for (f, p) in rec.0.iter().zip(0..) {
             assert!(
                 (f.depth_m - 1e-3).abs() < 1e-9,
                 "slot {p}: depth {}",

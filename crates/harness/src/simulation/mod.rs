@@ -242,11 +242,7 @@ impl Simulation {
         let state = LoopState {
             k: 0,
             fired: script.fired(),
-            events: EventTracker::new(
-                sc.events.len(),
-                prep.patches(),
-                !sc.robot.patches.is_empty(),
-            ),
+            events: EventTracker::new(sc.events.len(), prep.patches(), prep.declares_skin()),
             t_ac: thermal.t_ac(),
             thermal,
             script,
