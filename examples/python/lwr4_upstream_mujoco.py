@@ -16,10 +16,10 @@ with mujoco's Python API:
 
 Prints the pain-class transitions, the peak depth and force of each press and, with
 --compare ARNS_BIN, the same numbers from `arns run finger-press` (MuJoCo 2.2.2) side by
-side. Writes a plot (--plot, default lwr4_upstream_mujoco.png) and the trace (--csv).
+side. Writes the trace with --csv and a plot with --plot (the plot only needs matplotlib).
 
 Usage: python examples/python/lwr4_upstream_mujoco.py [--compare PATH/TO/arns] [--plot PNG]
-       [--csv TRACE.csv]    (needs `pip install ./python mujoco matplotlib`)
+       [--csv TRACE.csv]    (needs `pip install ./python mujoco`; --plot also matplotlib)
 """
 
 import argparse
@@ -377,9 +377,17 @@ def main():
     ap.add_argument("--compare", metavar="ARNS_BIN", help="the arns binary to cross-check against")
     ap.add_argument("--arns", metavar="ARNS_BIN",
                     help="the arns binary that resolves the scenario (default: $ARNS_BIN, PATH, target/release)")
-    ap.add_argument("--plot", default="lwr4_upstream_mujoco.png", help="plot file (PNG)")
+    ap.add_argument("--plot", metavar="PNG",
+                    help="also write a plot of depth, force, pain class and torques (needs matplotlib)")
     ap.add_argument("--csv", help="write the trace (t, depth_m, force_n, t_ac, pain_class)")
     args = ap.parse_args()
+    if args.plot:
+        # Checked before the run, not after it.
+        try:
+            import matplotlib  # noqa: F401
+        except ModuleNotFoundError:
+            ap.error("--plot needs matplotlib: `pip install matplotlib`, or leave out --plot "
+                     "(--compare and --csv do not need it)")
     sc, m = load(args.arns)
     t0 = time.perf_counter()
     tr = run(sc, m)
@@ -394,8 +402,9 @@ def main():
             f.write("t,depth_m,force_n,t_ac,pain_class\n")
             for row in zip(tr["t"], tr["depth_m"], tr["force_n"], tr["t_ac"], tr["pain_class"]):
                 f.write(f"{row[0]!r},{row[1]!r},{row[2]!r},{row[3]!r},{int(row[4])}\n")
-    plot(tr, args.plot)
-    print(f"plot: {args.plot}")
+    if args.plot:
+        plot(tr, args.plot)
+        print(f"plot: {args.plot}")
     if args.compare and not compare(sc, tr, args.compare):
         sys.exit(1)
 

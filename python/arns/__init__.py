@@ -6,6 +6,9 @@ Python robot loop.
 - ``Perception``: tissue -> spiking -> interpretation on a stream of samples;
 - ``Nervous``: perception plus the pain-based impedance controller, Eq. (15): torques from
   the contact stimulus (``Contact``) and the robot terms (q, qd, M, tau_G);
+- ``Skin``: the same for a robot touched at several places at once: named tissue patches,
+  each with its own tissue, thresholds and contact slots (``SkinContact``), a pain class per
+  patch and the robot's the worst of them;
 - ``replay``: ``arns replay`` over a CSV file, a numpy structured array or a pandas
   DataFrame.
 
@@ -22,6 +25,8 @@ from ._arns import (
     Contact,
     Nervous,
     Perception,
+    Skin,
+    SkinContact,
     StimulusError,
     __version__,
     replay,
@@ -37,6 +42,8 @@ __all__ = [
     "Contact",
     "Nervous",
     "Perception",
+    "Skin",
+    "SkinContact",
     "StimulusError",
     "__version__",
     "replay",

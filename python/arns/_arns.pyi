@@ -1,7 +1,7 @@
 """Typed stubs of the native module (python/src). SI units; T_AC in BioTac counts."""
 
 import os
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,8 @@ class ConfigError(ValueError):
     expectation; no file for a dict or JSON text)."""
 
 class StimulusError(ValueError):
-    """A bad replay stimulus; names the file and line (CSV) or the 0-based row, and the column."""
+    """A bad replay stimulus; names the file and line (CSV) or the 0-based row, and the column.
+    Also ``Skin.step``'s contact on an unknown patch (names it and the skin's patches)."""
 
 class Config:
     """The aRNS configuration: None (the paper's), a JSON file path, or the JSON value as a dict."""
@@ -151,6 +152,110 @@ class Nervous:
     @property
     def fault(self) -> Optional[str]:
         """The latest step's input fault (message), or None."""
+
+class SkinContact:
+    """One contact on a named patch of a ``Skin`` in one step (world frame).
+
+    patch: the patch's name; key: the contact's identity while it lasts, an int in
+    [0, 2**64) (it keeps its slot while reported); depth: δ ≥ 0, m; radius: r_c > 0, m;
+    u_c: unit force direction on the robot, shape (3,); J_c: translational contact Jacobian,
+    shape (3, n) (not (n, 3)), any memory order. A reported contact is in contact.
+    """
+
+    patch: str
+    key: int
+    depth: float
+    radius: float
+    u_c: ArrayLike
+    J_c: ArrayLike
+    def __init__(
+        self, patch: str, key: int, depth: float, radius: float, u_c: ArrayLike, J_c: ArrayLike
+    ) -> None: ...
+
+class Skin:
+    """Named tissue patches, several contacts at once, a class per patch, the robot's class
+    across them, one pain-based impedance controller (Eq. (15)).
+
+    patches: name -> None (the config's tissue, spiking, thresholds; 4 slots) or a mapping
+    as a scenario's ``robot.patches.<name>``: tissue, spiking, interpretation (complete
+    sections), max_contacts (1..=64, default 4); geoms, bodies, group are ignored.
+    q_task: task pose, shape (n,), rad; dt: T_s in s.
+    """
+
+    def __init__(
+        self,
+        config: Config,
+        patches: Mapping[str, Optional[Mapping[str, Any]]],
+        q_task: ArrayLike,
+        dt: float,
+    ) -> None: ...
+    def step(
+        self,
+        contacts: Iterable[SkinContact],
+        q: ArrayLike,
+        qd: ArrayLike,
+        M: ArrayLike,
+        tau_g: ArrayLike,
+        t_ac: float = 1700.0,
+    ) -> FloatArray:
+        """One control step; returns τ (N m), shape (n,).
+
+        contacts: this step's SkinContacts on any patches; q (rad), qd (rad/s), tau_g (N m):
+        shape (n,); M: mass matrix (n, n), SPD; t_ac: T_AC, counts. An unknown patch raises
+        StimulusError, a wrong shape ValueError (nothing stepped); non-finite values are a
+        fault (``fault`` set, class IV latched, passive torque).
+        """
+    def reset(self) -> None:
+        """Human reset: every class I, adaptations back at the task; spiking memory kept."""
+    def copy(self) -> Skin:
+        """An independent copy, state included (a snapshot)."""
+    def __copy__(self) -> Skin: ...
+    @property
+    def patch_names(self) -> list[str]: ...
+    @property
+    def max_contacts(self) -> dict[str, int]: ...
+    @property
+    def n_joints(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def pain(self) -> int:
+        """The robot's pain class 1..4 (the worst patch's; back to I once all recovered)."""
+    @property
+    def patch_classes(self) -> dict[str, int]:
+        """Each patch's pain class 1..4."""
+    @property
+    def thermal(self) -> int: ...
+    @property
+    def overflow(self) -> dict[str, dict[str, int]]:
+        """Per patch: {"now", "contacts", "steps"}: contacts not felt (over max_contacts)."""
+    @property
+    def slots(self) -> dict[str, list[dict[str, Any]]]:
+        """Per patch, per slot: {"key": int | None, "in_contact": bool, "depth": m, "spikes": (4,)}."""
+    @property
+    def spikes(self) -> FloatArray:
+        """The loudest slot's s = [p, r, r_v, ξ], shape (4,)."""
+    @property
+    def p(self) -> float: ...
+    @property
+    def r_eff(self) -> float: ...
+    @property
+    def drives(self) -> int:
+        """Contacts that drove the controller in the latest step."""
+    @property
+    def q_d(self) -> FloatArray: ...
+    @property
+    def k_d(self) -> FloatArray: ...
+    @property
+    def tau_ff(self) -> FloatArray: ...
+    @property
+    def tau_p(self) -> FloatArray: ...
+    @property
+    def tau(self) -> FloatArray: ...
+    @property
+    def saturated(self) -> int: ...
+    @property
+    def fault(self) -> Optional[str]: ...
 
 def replay(
     stimulus: Union[str, os.PathLike[str], npt.NDArray[Any], Mapping[str, ArrayLike], Any],

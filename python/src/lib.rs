@@ -23,6 +23,7 @@ mod config;
 mod errors;
 mod nervous;
 mod replay;
+mod skin;
 
 /// The native module, re-exported by the `arns` package.
 #[pymodule]
@@ -34,6 +35,7 @@ fn _arns(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<nervous::Contact>()?;
     m.add_class::<nervous::PyPerception>()?;
     m.add_class::<nervous::PyNervous>()?;
+    skin::register(m)?;
     m.add_function(wrap_pyfunction!(replay::replay, m)?)?;
     m.add(
         "OUTPUT_COLUMNS",

@@ -1,17 +1,23 @@
 //! `arns.replay`: the perception on a recorded stimulus — a CSV file (as `arns replay`), a
-//! numpy structured array, a pandas DataFrame or a dict of columns.
+//! numpy structured array, a pandas DataFrame or a dict of columns — and, with a scenario
+//! (the resolved JSON `arns show S` prints), a whole-arm skin's stimulus CSV or a run's own
+//! CSV (`arns run S --csv`, `arns_io::replay::run`), as `arns replay --scenario` replays them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use arns_core::ArnsConfig;
-use arns_io::replay::{self as io, Columns, ReplayError, Row, StimulusReader, INPUT_COLUMNS};
+use arns_io::csv_file::CsvFile;
+use arns_io::replay::run::{self as run_csv, RunReader, SkinSetup};
+use arns_io::replay::{
+    self as io, skin, Columns, Field, ReplayError, Row, StimulusReader, INPUT_COLUMNS,
+};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::arrays::Vector;
 use crate::config::Config;
-use crate::errors::{replay_error, StimulusError};
+use crate::errors::{replay_error, value_error, StimulusError};
 
 /// The stimulus columns of a table-like input: (name, column) pairs.
 fn table_columns<'py>(
@@ -147,6 +153,200 @@ fn structured<'py>(py: Python<'py>, rows: &[Row]) -> PyResult<Bound<'py, PyAny>>
     Ok(out)
 }
 
+/// An output table filled field by field ([`Field`]): the skin and run replays' rows.
+#[derive(Debug)]
+struct Table {
+    names: Vec<String>,
+    floats: Vec<Vec<f64>>,
+    classes: Vec<Vec<u8>>,
+    /// Per column: a class column, and its index in `floats` or `classes`.
+    kinds: Vec<(bool, usize)>,
+    col: usize,
+}
+
+impl Table {
+    fn new(names: Vec<String>) -> Self {
+        Table {
+            names,
+            floats: Vec::new(),
+            classes: Vec::new(),
+            kinds: Vec::new(),
+            col: 0,
+        }
+    }
+
+    /// The next field of the current row (the first row fixes each column's kind).
+    fn push(&mut self, f: Field) {
+        if self.kinds.len() == self.col {
+            let kind = match f {
+                Field::Float(_) => (false, self.floats.len()),
+                Field::Class(_) => (true, self.classes.len()),
+            };
+            if kind.0 {
+                self.classes.push(Vec::new());
+            } else {
+                self.floats.push(Vec::new());
+            }
+            self.kinds.push(kind);
+        }
+        match (self.kinds[self.col], f) {
+            ((false, i), Field::Float(v)) => self.floats[i].push(v),
+            ((true, i), Field::Class(c)) => self.classes[i].push(c),
+            // A field of another kind than its column's: the writers never give one.
+            ((false, i), Field::Class(c)) => self.floats[i].push(f64::from(c)),
+            ((true, i), Field::Float(_)) => self.classes[i].push(0),
+        }
+        self.col += 1;
+    }
+
+    fn end_row(&mut self) {
+        self.col = 0;
+    }
+
+    fn rows(&self) -> usize {
+        match self.kinds.first() {
+            Some((false, i)) => self.floats[*i].len(),
+            Some((true, i)) => self.classes[*i].len(),
+            None => 0,
+        }
+    }
+
+    /// Writes the table as `path` (`PATH.partial`, renamed when complete): the bytes the CLI
+    /// writes for the same rows.
+    fn write(&self, path: &Path) -> Result<(), ReplayError> {
+        let err = |source| ReplayError::Write {
+            file: path.display().to_string(),
+            source,
+        };
+        let mut out = CsvFile::create(path, &self.names).map_err(err)?;
+        let mut row = || -> std::io::Result<()> {
+            for k in 0..self.rows() {
+                for &(class, i) in &self.kinds {
+                    let f = if class {
+                        Field::Class(self.classes[i][k])
+                    } else {
+                        Field::Float(self.floats[i][k])
+                    };
+                    f.write(&mut out)?;
+                }
+                out.end_row()?;
+            }
+            Ok(())
+        };
+        if let Err(e) = row() {
+            let _ = out.discard();
+            return Err(err(e));
+        }
+        out.commit().map(|_| ()).map_err(err)
+    }
+
+    /// A numpy structured array of the columns (float64; classes uint8).
+    fn structured<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let np = py.import("numpy")?;
+        let dtype: Vec<(&str, &str)> = self
+            .names
+            .iter()
+            .zip(&self.kinds)
+            .map(|(n, (class, _))| (n.as_str(), if *class { "u1" } else { "f8" }))
+            .collect();
+        let out = np.call_method1("empty", (self.rows(), dtype))?;
+        for (name, &(class, i)) in self.names.iter().zip(&self.kinds) {
+            if class {
+                out.set_item(name, PyArray1::from_slice(py, &self.classes[i]))?;
+            } else {
+                out.set_item(name, PyArray1::from_slice(py, &self.floats[i]))?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// A scenario argument: the resolved JSON of `arns show S`, as a path or a dict. Returns its
+/// setup and whether it is a whole-arm skin (`robot.patches`).
+fn scenario_setup(scenario: &Bound<'_, PyAny>) -> PyResult<(SkinSetup, bool)> {
+    let (text, origin) = if scenario.is_instance_of::<PyDict>() {
+        let json = scenario.py().import("json")?;
+        let kwargs = PyDict::new(scenario.py());
+        kwargs.set_item("allow_nan", false)?;
+        let text: String = json
+            .call_method("dumps", (scenario,), Some(&kwargs))?
+            .extract()?;
+        (text, "scenario".to_owned())
+    } else if scenario.is_instance_of::<PyString>() || scenario.hasattr("__fspath__")? {
+        let path: PathBuf = scenario.extract()?;
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|source| {
+            replay_error(&ReplayError::Read {
+                file: file.clone(),
+                source,
+            })
+        })?;
+        (text, file)
+    } else {
+        return Err(value_error(
+            "scenario: expected the resolved scenario JSON of `arns show S`, as a path (str or os.PathLike) or a dict".into(),
+        ));
+    };
+    let setup = SkinSetup::from_scenario_json(&text, &origin).map_err(|e| replay_error(&e))?;
+    let whole_arm = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.pointer("/robot/patches").cloned())
+        .is_some_and(|p| p.as_object().is_some_and(|m| !m.is_empty()));
+    Ok((setup, whole_arm))
+}
+
+/// A run's CSV through the skin perception of its scenario.
+fn replay_run_path(path: &Path, setup: &SkinSetup) -> Result<Table, ReplayError> {
+    let mut reader = RunReader::open(path, setup)?;
+    let mut table = Table::new(run_csv::run_output_header(setup));
+    run_csv::replay_run(&mut reader, setup, |rep, t, t_ac| {
+        rep.fields(t, t_ac, |f| table.push(f));
+        table.end_row();
+        Ok(())
+    })?;
+    Ok(table)
+}
+
+/// A whole-arm skin's stimulus CSV (`depth_m.<patch>` columns).
+fn replay_skin_path(path: &Path, setup: &SkinSetup) -> Result<Table, ReplayError> {
+    let names = setup.patch_names();
+    let specs: Vec<_> = setup.patches.iter().map(|(_, p)| p.clone()).collect();
+    let mut reader = StimulusReader::open_patches(path, &names)?;
+    let mut table = Table::new(skin::output_header(&names));
+    skin::replay_skin(&mut reader, &setup.arns, &specs, |robot, rows| {
+        skin::skin_fields(robot, rows, |f| table.push(f));
+        table.end_row();
+        Ok(())
+    })?;
+    Ok(table)
+}
+
+/// With a scenario: a run's CSV, or a whole-arm skin's stimulus CSV, as a table; `None` for
+/// the one-patch stimulus (replayed with the scenario's `arns`).
+fn replay_with_scenario(
+    stimulus: &Bound<'_, PyAny>,
+    setup: &SkinSetup,
+    whole_arm: bool,
+) -> PyResult<Option<Table>> {
+    let path: Option<PathBuf> =
+        if stimulus.is_instance_of::<PyString>() || stimulus.hasattr("__fspath__")? {
+            Some(stimulus.extract()?)
+        } else {
+            None
+        };
+    let table = match path {
+        Some(p) if run_csv::is_run_csv(&p) => replay_run_path(&p, setup),
+        Some(p) if whole_arm => replay_skin_path(&p, setup),
+        None if whole_arm => {
+            return Err(StimulusError::new_err(
+                "a whole-arm skin's stimulus (depth_m.<patch> columns) is replayed from a CSV path, not from arrays",
+            ))
+        }
+        _ => return Ok(None),
+    };
+    table.map(Some).map_err(|e| replay_error(&e))
+}
+
 /// Replays a recorded stimulus through the perception (tissue → spiking → interpretation):
 /// the rows `arns replay` writes, bit for bit.
 ///
@@ -157,22 +357,52 @@ fn structured<'py>(py: Python<'py>, rows: &[Row]) -> PyResult<Bound<'py, PyAny>>
 /// `arns.Config` (default: the paper's). `out`: also write the trace CSV there (the file
 /// `arns replay --out` writes).
 ///
+/// `scenario` (instead of `config`): the resolved scenario JSON that `arns show S` prints,
+/// as a path or a dict (its `arns`, `timestep_s`, `robot.patches` / `robot.tissue_geoms` and
+/// human resets are read, other fields ignored), as `arns replay --scenario S` takes it:
+/// a run's own CSV path (`arns run S --csv`, recognised by its `felt_key.<patch>.<k>`
+/// columns; every other column ignored) is replayed through the scenario's skin and gives
+/// every patch's `pain_class.<patch>` of the run bit for bit; a whole-arm skin's stimulus CSV
+/// path has `depth_m.<patch>` columns; otherwise the stimulus is one patch with the
+/// scenario's `arns`.
+///
 /// Returns the columns `t, depth_m, r_delta, r_eff, r_v, p_sigma, xi, pain_class,
 /// thermal_class` (floats as float64, classes as uint8): a pandas DataFrame for a DataFrame
-/// input, a numpy structured array otherwise. Bad input raises `arns.StimulusError` naming
-/// the file and line (CSV) or the row (0-based) and the column.
+/// input, a numpy structured array otherwise; for a run's CSV or a skin's stimulus the
+/// columns of the CLI's output (`t, t_ac, …, pain_class.<patch>, …`) as a structured array.
+/// Bad input raises `arns.StimulusError` naming the file and line (CSV) or the row (0-based)
+/// and the column; a bad scenario `arns.ConfigError`.
 #[pyfunction]
-#[pyo3(signature = (stimulus, config = None, out = None))]
+#[pyo3(signature = (stimulus, config = None, out = None, scenario = None))]
 pub fn replay<'py>(
     py: Python<'py>,
     stimulus: &Bound<'py, PyAny>,
     config: Option<&Config>,
     out: Option<PathBuf>,
+    scenario: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let default;
-    let cfg = match config {
-        Some(c) => &c.cfg,
-        None => {
+    let from_scenario;
+    let cfg = match (config, scenario) {
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "config and scenario: give one (as `arns replay` takes --config or --scenario)"
+                    .into(),
+            ))
+        }
+        (Some(c), None) => &c.cfg,
+        (None, Some(sc)) => {
+            let (setup, whole_arm) = scenario_setup(sc)?;
+            if let Some(table) = replay_with_scenario(stimulus, &setup, whole_arm)? {
+                if let Some(path) = out {
+                    table.write(&path).map_err(|e| replay_error(&e))?;
+                }
+                return table.structured(py);
+            }
+            from_scenario = setup.arns;
+            &from_scenario
+        }
+        (None, None) => {
             default = ArnsConfig::default();
             &default
         }
@@ -182,6 +412,12 @@ pub fn replay<'py>(
         && ty.module()?.extract::<String>()?.starts_with("pandas");
     let rows = if stimulus.is_instance_of::<PyString>() || stimulus.hasattr("__fspath__")? {
         let path: PathBuf = stimulus.extract()?;
+        if run_csv::is_run_csv(&path) {
+            return Err(StimulusError::new_err(format!(
+                "{}: a run's CSV (it has felt_key.<patch>.<k> columns): replay it with scenario=, the resolved scenario it ran (`arns show S`)",
+                path.display()
+            )));
+        }
         replay_path(&path, cfg).map_err(|e| replay_error(&e))?
     } else {
         let origin = if is_frame { "DataFrame" } else { "stimulus" };

@@ -2,28 +2,33 @@
 //! baseline threshold reflex (`harness::baseline`), and tabulate what each did.
 //!
 //! Writes `DIR/arns.csv`, `DIR/baseline.csv` (the usual CSV traces), `DIR/compare.json` and
-//! `DIR/compare.md`, and prints the table. Every number of the table is computed from the two
-//! CSV files after they are written (see [`Metrics::from_csv`] for the definitions), so it can
-//! be recomputed from them.
+//! `DIR/compare.md`, and prints the table. Every number of the table is computed in memory,
+//! as each run goes, from the step records its CSV recorder writes ([`MetricsRecorder`], a
+//! recorder beside the CSV's; the files are not read back). The definitions are stated on
+//! the CSV's columns ([`DEFINITIONS`], `arns compare --help`), so every number can be
+//! recomputed from the two files; for a whole-arm skin the depth, force and contact are the
+//! whole skin's (the deepest patch, the sum of the patches' forces).
 //!
 //! With `--connect`/`--spawn` the two runs are stepped in lockstep
 //! ([`harness::run::run_lockstep`]) and streamed as one live recording with `arns/…` and
-//! `baseline/…` subtrees, shown side by side ([`arns_rerun::RerunRecorder::create_side_by_side`]);
-//! the files and the table are the same as without.
+//! `baseline/…` subtrees, shown side by side ([`arns_rerun::RerunRecorder::create_side_by_side`];
+//! a whole-arm skin's columns have each run's skin views, as a single run's recording: the
+//! per-patch plots and pain lanes); the metrics recorders are fed the same records as the
+//! CSV recorders there, so the files and the table are the same as without.
 //!
 //! Exit codes: 0 both runs completed, 1 a run failed (diverged, MuJoCo error, I/O; the table
-//! is still written from the traces kept), 2 bad input (scenario, model, output directory).
+//! is still written from the steps it recorded), 2 bad input (scenario, model, output
+//! directory).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use arns_io::csv_file::NumberTable;
 use harness::baseline::{BaselineConfig, Reaction};
 use harness::catalog::Loaded;
 use harness::prepare::Prepared;
 use harness::record::csv::CsvRecorder;
-use harness::record::{PainClass, Recorder};
+use harness::record::{Event, PainClass, Recorder, StepRecord};
 use harness::run::{self, RunOptions};
 use harness::scenario::ControllerKind;
 use harness::simulation::Status;
@@ -44,7 +49,8 @@ pub const RETURN_SPEED_TOL_RAD_PER_S: f64 = 0.01;
 Runs SCENARIO with the aRNS (\"controller\": \"arns\") and with the baseline threshold reflex \
 (\"controller\": {\"baseline\": {...}}; the scenario's own baseline parameters if it sets \
 them, else the defaults), and writes DIR/arns.csv, DIR/baseline.csv, DIR/compare.json and \
-DIR/compare.md. Every number is computed from the two CSV files:
+DIR/compare.md. Every number is computed from each run's step records as it runs (the rows \
+of its CSV file, which is not read back), so it can be recomputed from the two CSV files:
   peak force / depth    max of force_n / depth_m over all rows (a whole-arm skin: of the sum of
                         its force_n.<patch> columns / the largest depth_m.<patch>)
   time in contact       (rows with depth_m > 0) × T_s (a skin: any depth_m.<patch> > 0)
@@ -55,7 +61,8 @@ none if the run ends in contact, has no contact, or never settles
   final state           aRNS: pain class of the last row; baseline: task (last qd = q_task), \
 returning (qd moved in the last step), else stopped (reaction stop) / holding (retract)
 With --connect or --spawn the two simulations are stepped in lockstep and streamed as one \
-live recording, arns/… and baseline/… side by side (the files are the same).
+live recording, arns/… and baseline/… side by side (a whole-arm skin: with each run's \
+per-patch plots and pain lanes); the files are the same.
 Exit codes: 0 both runs completed, 1 a run failed, 2 bad input (also: viewer unreachable).")]
 pub struct Args {
     /// Scenario file (JSON) or embedded scenario name (see `arns list`).
@@ -67,7 +74,7 @@ pub struct Args {
     pub live: LiveArgs,
 }
 
-/// One row of the table, computed from one CSV trace.
+/// One row of the table: what one run did ([`MetricsRecorder::metrics`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
     /// `arns` or `baseline`.
@@ -93,124 +100,118 @@ pub struct Metrics {
     pub final_state: String,
 }
 
-/// The columns of a CSV trace this module needs.
-struct Trace {
-    t: Vec<f64>,
-    depth: Vec<f64>,
-    force: Vec<f64>,
-    pain: Vec<PainClass>,
-    q: Vec<Vec<f64>>,
-    qd: Vec<Vec<f64>>,
-}
-
-fn read_trace(path: &Path) -> anyhow::Result<Trace> {
-    let table = NumberTable::read(path)?;
-    let col = |name: &str| table.column(name);
-    let (ct, cd, cf, cp) = (
-        col("t")?,
-        col("depth_m")?,
-        col("force_n")?,
-        col("pain_class")?,
-    );
-    let n = table.header.iter().filter(|h| h.starts_with("q_")).count();
-    let cq: Vec<usize> = (1..=n)
-        .map(|i| col(&format!("q_{i}")))
-        .collect::<Result<_, _>>()?;
-    let cqd: Vec<usize> = (1..=n)
-        .map(|i| col(&format!("qd_{i}")))
-        .collect::<Result<_, _>>()?;
-    let pick = |r: &[f64], cols: &[usize]| cols.iter().map(|&c| r[c]).collect::<Vec<f64>>();
-    // A whole-arm skin: the leading columns are its first patch's; the whole skin's depth is
-    // the deepest patch's, its force the sum of the patches'.
-    let of_patches = |prefix: &str| -> Vec<usize> {
-        (0..table.header.len())
-            .filter(|&i| table.header[i].starts_with(prefix))
-            .collect()
-    };
-    let (pd, pf) = (of_patches("depth_m."), of_patches("force_n."));
-    let depth_of = |r: &[f64]| {
-        if pd.is_empty() {
-            r[cd]
-        } else {
-            pd.iter().fold(0.0_f64, |m, &c| m.max(r[c]))
-        }
-    };
-    let force_of = |r: &[f64]| {
-        if pf.is_empty() {
-            r[cf]
-        } else {
-            pf.iter().map(|&c| r[c]).sum()
-        }
-    };
-    let mut pain = Vec::with_capacity(table.rows.len());
-    for (i, r) in table.rows.iter().enumerate() {
-        let class = r[cp];
-        let typed =
-            PainClass::from_number(class as u8).filter(|c| f64::from(c.as_number()) == class);
-        pain.push(typed.with_context(|| {
-            format!(
-                "{}: line {}: pain_class {class} is not 1..=4",
-                path.display(),
-                i + 2
-            )
-        })?);
+/// The whole skin's penetration depth and normal force in one step: the deepest of the
+/// patches' depths and the sum of their forces, in patch order (a record without patches:
+/// its leading `depth_m`, `force_n`).
+///
+/// These are the values of the CSV's columns (written in shortest round-trip form, so a
+/// value read back is the same f64): for a whole-arm skin the largest `depth_m.<patch>` and
+/// the sum of the `force_n.<patch>` columns, for the one fingertip its leading `depth_m` and
+/// `force_n` (`patches[0]`, the same values). The record's own [`StepRecord::skin`] has the
+/// same depth, but sums its force over the contacts in their (deepest first) order, which
+/// can differ from the sum by patch in the last bit when several patches are touched.
+fn skin_depth_force(r: &StepRecord<'_>) -> (f64, f64) {
+    if r.patches.is_empty() {
+        return (r.depth_m, r.force_n);
     }
-    Ok(Trace {
-        t: table.rows.iter().map(|r| r[ct]).collect(),
-        depth: table.rows.iter().map(|r| depth_of(r)).collect(),
-        force: table.rows.iter().map(|r| force_of(r)).collect(),
-        pain,
-        q: table.rows.iter().map(|r| pick(r, &cq)).collect(),
-        qd: table.rows.iter().map(|r| pick(r, &cqd)).collect(),
-    })
+    let depth = r.patches.iter().fold(0.0_f64, |m, p| m.max(p.depth_m));
+    let force = r.patches.iter().map(|p| p.force_n).sum();
+    (depth, force)
 }
 
-impl Metrics {
-    /// The table row of one CSV trace (`baseline`: the reaction of the baseline run, None for
-    /// the aRNS), with control step `dt_s`.
-    pub fn from_csv(
+/// Computes one run's table row from its step records as the run goes: a [`Recorder`] fed
+/// the records its [`CsvRecorder`] writes, row for row, so that every number is the one its
+/// definition ([`DEFINITIONS`], `arns compare --help`) gives on the CSV's columns, without
+/// reading the file back. Per record (= CSV row): t = `t_s`, depth and force =
+/// [`skin_depth_force`], q_i = `q`, qd_i = `q_d`, pain_class = `pain_class`.
+///
+/// Its memory does not grow with the run: the time to return is the later of the row
+/// after the last contact and the first row of the settled rows that reach the last row,
+/// both kept as they happen.
+#[derive(Debug)]
+pub struct MetricsRecorder {
+    /// Control step T_s, s.
+    dt_s: f64,
+    rows: usize,
+    peak_force_n: f64,
+    peak_depth_m: f64,
+    contact_rows: usize,
+    /// Index of the last row in contact.
+    last_contact: Option<usize>,
+    /// (index, t) of the row after the last row in contact; `None` while in contact or
+    /// before any contact.
+    contact_end: Option<(usize, f64)>,
+    /// (index, t) of the first row of the settled rows that reach the last row; `None`
+    /// when the last row is not settled.
+    settled_from: Option<(usize, f64)>,
+    max_pain_class: PainClass,
+    last_pain_class: PainClass,
+    /// q_task: the qd of the first row.
+    q_task: Vec<f64>,
+    /// q and qd of the last row.
+    q_last: Vec<f64>,
+    qd_last: Vec<f64>,
+    /// Whether qd changed between the last two rows.
+    qd_changed: bool,
+}
+
+impl MetricsRecorder {
+    /// A recorder for a run with control step `dt_s`.
+    pub fn new(dt_s: f64) -> Self {
+        Self {
+            dt_s,
+            rows: 0,
+            peak_force_n: 0.0,
+            peak_depth_m: 0.0,
+            contact_rows: 0,
+            last_contact: None,
+            contact_end: None,
+            settled_from: None,
+            max_pain_class: PainClass::I,
+            last_pain_class: PainClass::I,
+            q_task: Vec::new(),
+            q_last: Vec::new(),
+            qd_last: Vec::new(),
+            qd_changed: false,
+        }
+    }
+
+    /// Whether row `k` with joint positions `q` is settled: at the task within
+    /// [`RETURN_POSITION_TOL_RAD`] and, against the row before, slower than
+    /// [`RETURN_SPEED_TOL_RAD_PER_S`] in every joint (never the first row).
+    fn settled(&self, k: usize, q: &[f64]) -> bool {
+        k >= 1
+            && q.iter()
+                .zip(&self.q_task)
+                .all(|(q, t)| (q - t).abs() < RETURN_POSITION_TOL_RAD)
+            && q.iter()
+                .zip(&self.q_last)
+                .all(|(a, b)| ((a - b) / self.dt_s).abs() < RETURN_SPEED_TOL_RAD_PER_S)
+    }
+
+    /// The table row of the run recorded so far, named `controller`, with its CSV file
+    /// `csv`, its status name, and (`baseline`) the reaction of the baseline run, `None` for
+    /// the aRNS.
+    pub fn metrics(
+        &self,
         controller: &str,
-        path: &Path,
-        dt_s: f64,
+        csv: &Path,
         baseline: Option<Reaction>,
         status: &str,
-    ) -> anyhow::Result<Self> {
-        let tr = read_trace(path)?;
-        let rows = tr.t.len();
-        let peak_force_n = tr.force.iter().fold(0.0_f64, |m, v| m.max(*v));
-        let peak_depth_m = tr.depth.iter().fold(0.0_f64, |m, v| m.max(*v));
-        let contact_rows = tr.depth.iter().filter(|d| **d > 0.0).count();
-        let last_contact = tr.depth.iter().rposition(|d| *d > 0.0);
-        let end_row = last_contact.map(|k| k + 1).filter(|&k| k < rows);
-        let q_task: &[f64] = tr.qd.first().map(|v| v.as_slice()).unwrap_or(&[]);
-        let settled = |k: usize| {
-            k >= 1
-                && tr.q[k]
-                    .iter()
-                    .zip(q_task)
-                    .all(|(q, t)| (q - t).abs() < RETURN_POSITION_TOL_RAD)
-                && tr.q[k]
-                    .iter()
-                    .zip(&tr.q[k - 1])
-                    .all(|(a, b)| ((a - b) / dt_s).abs() < RETURN_SPEED_TOL_RAD_PER_S)
-        };
-        let time_to_return_s = end_row.and_then(|k0| {
-            // The first row from which on every row to the end is settled.
-            let mut k = rows;
-            while k > k0 && settled(k - 1) {
-                k -= 1;
-            }
-            (k < rows).then(|| tr.t[k] - tr.t[k0])
+    ) -> Metrics {
+        // From the row after the last contact to the first row from which on every row to
+        // the end is settled (that row itself when the settled rows began earlier).
+        let time_to_return_s = self.contact_end.and_then(|(k0, t0)| {
+            self.settled_from
+                .map(|(k, t)| if k >= k0 { t - t0 } else { t0 - t0 })
         });
-        let max_pain_class = tr.pain.iter().copied().max().unwrap_or(PainClass::I);
-        let final_state = match (baseline, rows) {
+        let final_state = match (baseline, self.rows) {
             (_, 0) => "empty".to_owned(),
-            (None, _) => format!("pain {}", tr.pain[rows - 1]),
+            (None, _) => format!("pain {}", self.last_pain_class),
             (Some(reaction), _) => {
-                let last = &tr.qd[rows - 1];
-                if last.as_slice() == q_task {
+                if self.qd_last == self.q_task {
                     "task".to_owned()
-                } else if rows >= 2 && tr.qd[rows - 2] != *last {
+                } else if self.qd_changed {
                     "returning".to_owned()
                 } else {
                     match reaction {
@@ -220,21 +221,62 @@ impl Metrics {
                 }
             }
         };
-        Ok(Metrics {
+        Metrics {
             controller: controller.to_owned(),
-            csv: path
+            csv: csv
                 .file_name()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default(),
             status: status.to_owned(),
-            peak_force_n,
-            peak_depth_m,
-            time_in_contact_s: contact_rows as f64 * dt_s,
-            last_contact_end_s: end_row.map(|k| tr.t[k]),
+            peak_force_n: self.peak_force_n,
+            peak_depth_m: self.peak_depth_m,
+            time_in_contact_s: self.contact_rows as f64 * self.dt_s,
+            last_contact_end_s: self.contact_end.map(|(_, t)| t),
             time_to_return_s,
-            max_pain_class,
+            max_pain_class: self.max_pain_class,
             final_state,
-        })
+        }
+    }
+}
+
+impl Recorder for MetricsRecorder {
+    fn record_step(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
+        let k = self.rows;
+        let (depth, force) = skin_depth_force(r);
+        self.peak_force_n = self.peak_force_n.max(force);
+        self.peak_depth_m = self.peak_depth_m.max(depth);
+        if depth > 0.0 {
+            self.contact_rows += 1;
+            self.last_contact = Some(k);
+            self.contact_end = None;
+        } else if k >= 1 && self.last_contact == Some(k - 1) {
+            self.contact_end = Some((k, r.t_s));
+        }
+        if k == 0 {
+            self.q_task.extend_from_slice(r.q_d);
+        }
+        self.settled_from = if self.settled(k, r.q) {
+            self.settled_from.or(Some((k, r.t_s)))
+        } else {
+            None
+        };
+        self.qd_changed = k >= 1 && self.qd_last.as_slice() != r.q_d;
+        self.q_last.clear();
+        self.q_last.extend_from_slice(r.q);
+        self.qd_last.clear();
+        self.qd_last.extend_from_slice(r.q_d);
+        self.max_pain_class = self.max_pain_class.max(r.pain_class);
+        self.last_pain_class = r.pain_class;
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn record_event(&mut self, _ev: &Event) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn finish(&mut self, _complete: bool) -> std::io::Result<()> {
+        Ok(())
     }
 }
 
@@ -303,20 +345,28 @@ fn table(rows: &[Metrics]) -> String {
     s
 }
 
-/// Run one prepared scenario into `csv`; returns its status name and the CSV's final path.
-fn run_one(
-    prep: &Prepared,
-    csv: &Path,
-    opts: &RunOptions<'_>,
-) -> Result<(Status, PathBuf), Failure> {
+/// What one run left: how it ended, its CSV's final path, its table row's recorder.
+struct RunResult {
+    status: Status,
+    csv: PathBuf,
+    metrics: MetricsRecorder,
+}
+
+/// Run one prepared scenario into `csv` and its metrics.
+fn run_one(prep: &Prepared, csv: &Path, opts: &RunOptions<'_>) -> Result<RunResult, Failure> {
     let mut rec = csv_recorder(prep, csv)?;
+    let mut metrics = MetricsRecorder::new(prep.scenario.timestep_s);
     let summary = {
-        let mut sinks: [&mut dyn Recorder; 1] = [&mut rec];
+        let mut sinks: [&mut dyn Recorder; 2] = [&mut rec, &mut metrics];
         run::run(prep, &mut sinks, opts)
             .with_context(|| format!("writing {}", csv.display()))
             .map_err(runtime)?
     };
-    Ok((summary.status, rec.final_path().to_path_buf()))
+    Ok(RunResult {
+        status: summary.status,
+        csv: rec.final_path().to_path_buf(),
+        metrics,
+    })
 }
 
 fn csv_recorder(prep: &Prepared, csv: &Path) -> Result<CsvRecorder, Failure> {
@@ -325,15 +375,16 @@ fn csv_recorder(prep: &Prepared, csv: &Path) -> Result<CsvRecorder, Failure> {
         .map_err(bad_input)
 }
 
-/// The runs `(label, prep)` stepped in lockstep into their CSVs and one side-by-side live
-/// recording (one root entity per label), paced by `pace`; each run's status and final CSV.
+/// The runs `(label, prep)` stepped in lockstep into their CSVs, their metrics and one
+/// side-by-side live recording (one root entity per label), paced by `pace`; what each run
+/// left.
 fn run_live(
     runs: &[(&str, &Prepared)],
     out: &Path,
     target: arns_rerun::live::LiveTarget,
     mut pace: Pace,
     opts: &RunOptions<'_>,
-) -> Result<Vec<(Status, PathBuf)>, Failure> {
+) -> Result<Vec<RunResult>, Failure> {
     let described = runs
         .iter()
         .map(|(_, prep)| crate::recording_meta_scene(prep))
@@ -351,6 +402,10 @@ fn run_live(
         .iter()
         .map(|(label, prep)| csv_recorder(prep, &out.join(format!("{label}.csv"))))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut metrics: Vec<MetricsRecorder> = runs
+        .iter()
+        .map(|(_, prep)| MetricsRecorder::new(prep.scenario.timestep_s))
+        .collect();
     let dest = arns_rerun::Destination {
         live: Some(target),
         ..arns_rerun::Destination::default()
@@ -374,8 +429,13 @@ fn run_live(
     let summaries = {
         let mut lockstep = Vec::with_capacity(runs.len());
         let mut pace = Some(&mut pace);
-        for (((_, prep), csv), rec) in runs.iter().zip(&mut csvs).zip(&mut recorders) {
-            let mut sinks: Vec<&mut dyn Recorder> = vec![csv, rec];
+        for ((((_, prep), csv), m), rec) in runs
+            .iter()
+            .zip(&mut csvs)
+            .zip(&mut metrics)
+            .zip(&mut recorders)
+        {
+            let mut sinks: Vec<&mut dyn Recorder> = vec![csv, m, rec];
             // One pacer: the runs advance together.
             if let Some(p) = pace.take() {
                 sinks.push(p);
@@ -391,21 +451,26 @@ fn run_live(
     Ok(summaries
         .into_iter()
         .zip(&csvs)
-        .map(|(s, c)| (s.status, c.final_path().to_path_buf()))
+        .zip(metrics)
+        .map(|((s, c), metrics)| RunResult {
+            status: s.status,
+            csv: c.final_path().to_path_buf(),
+            metrics,
+        })
         .collect())
 }
 
-/// The runs `(label, prep)` one after the other into their CSVs; an interrupted run is the
-/// last (the next is not started). Each run's status and final CSV.
+/// The runs `(label, prep)` one after the other into their CSVs and metrics; an interrupted
+/// run is the last (the next is not started). What each run left.
 fn run_in_turn(
     runs: &[(&str, &Prepared)],
     out: &Path,
     opts: &RunOptions<'_>,
-) -> Result<Vec<(Status, PathBuf)>, Failure> {
+) -> Result<Vec<RunResult>, Failure> {
     let mut results = Vec::with_capacity(runs.len());
     for (label, prep) in runs {
         let result = run_one(prep, &out.join(format!("{label}.csv")), opts)?;
-        let stop = matches!(result.0, Status::Interrupted { .. });
+        let stop = matches!(result.status, Status::Interrupted { .. });
         results.push(result);
         if stop {
             break;
@@ -506,7 +571,15 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     };
     let mut rows = Vec::new();
     let mut all_ok = true;
-    for ((label, _, reaction), (status, csv)) in runs.iter().zip(&results) {
+    for (
+        (label, _, reaction),
+        RunResult {
+            status,
+            csv,
+            metrics,
+        },
+    ) in runs.iter().zip(&results)
+    {
         if let Status::Interrupted { t, signal } = status {
             eprintln!(
                 "{label}: interrupted at t = {t:.4} s; trace kept as {}, no comparison written",
@@ -520,7 +593,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         } else if let Status::Failed { t, message } = status {
             eprintln!("{label}: failed at t = {t:.4} s: {message}");
         }
-        rows.push(Metrics::from_csv(label, csv, dt, *reaction, status.kind()).map_err(runtime)?);
+        rows.push(metrics.metrics(label, csv, *reaction, status.kind()));
     }
 
     let report = Report {
@@ -541,4 +614,188 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         out.display()
     );
     Ok(if all_ok { 0 } else { 1 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use harness::record::{PatchReading, SpikeState, ThermalClass};
+
+    /// One step of a synthetic run: depth, force, pain class, q, qd.
+    struct Row {
+        t: f64,
+        patches: Vec<PatchReading>,
+        pain: PainClass,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+    }
+
+    fn record(k: usize, r: &Row) -> StepRecord<'_> {
+        let first = r.patches.first().copied().unwrap_or_default();
+        StepRecord {
+            step: k as u64,
+            t_s: r.t,
+            depth_m: first.depth_m,
+            force_n: first.force_n,
+            stress_pa: 0.0,
+            skin: PatchReading::default(),
+            t_ac: 0.0,
+            spikes: SpikeState::default(),
+            r_eff: 0.0,
+            pain_class: r.pain,
+            patch_classes: &[],
+            patches: &r.patches,
+            skin_contacts: &[],
+            overflow: &[],
+            felt: &[],
+            thermal_class: ThermalClass::Normal,
+            q: &r.q,
+            q_d: &r.qd,
+            k_d: &r.q,
+            tau_ff: &r.q,
+            tau: &r.q,
+            saturated: 0,
+            contact: None,
+            xpos: &[],
+            xquat: &[],
+        }
+    }
+
+    /// The metrics of the whole trace at once, as `arns compare` computed them from the CSV
+    /// it read back before it had [`MetricsRecorder`] (the same steps, on rows in memory).
+    fn whole_trace(rows: &[Row], dt_s: f64, baseline: Option<Reaction>) -> Metrics {
+        let n = rows.len();
+        let depth: Vec<f64> = rows
+            .iter()
+            .map(|r| r.patches.iter().fold(0.0_f64, |m, p| m.max(p.depth_m)))
+            .collect();
+        let force: Vec<f64> = rows
+            .iter()
+            .map(|r| r.patches.iter().map(|p| p.force_n).sum())
+            .collect();
+        let peak_force_n = force.iter().fold(0.0_f64, |m, v| m.max(*v));
+        let peak_depth_m = depth.iter().fold(0.0_f64, |m, v| m.max(*v));
+        let contact_rows = depth.iter().filter(|d| **d > 0.0).count();
+        let last_contact = depth.iter().rposition(|d| *d > 0.0);
+        let end_row = last_contact.map(|k| k + 1).filter(|&k| k < n);
+        let q_task: &[f64] = rows.first().map_or(&[], |r| r.qd.as_slice());
+        let settled = |k: usize| {
+            k >= 1
+                && rows[k]
+                    .q
+                    .iter()
+                    .zip(q_task)
+                    .all(|(q, t)| (q - t).abs() < RETURN_POSITION_TOL_RAD)
+                && rows[k]
+                    .q
+                    .iter()
+                    .zip(&rows[k - 1].q)
+                    .all(|(a, b)| ((a - b) / dt_s).abs() < RETURN_SPEED_TOL_RAD_PER_S)
+        };
+        let time_to_return_s = end_row.and_then(|k0| {
+            let mut k = n;
+            while k > k0 && settled(k - 1) {
+                k -= 1;
+            }
+            (k < n).then(|| rows[k].t - rows[k0].t)
+        });
+        let final_state = match (baseline, n) {
+            (_, 0) => "empty".to_owned(),
+            (None, _) => format!("pain {}", rows[n - 1].pain),
+            (Some(reaction), _) => {
+                let last = &rows[n - 1].qd;
+                if last.as_slice() == q_task {
+                    "task".to_owned()
+                } else if n >= 2 && rows[n - 2].qd != *last {
+                    "returning".to_owned()
+                } else {
+                    match reaction {
+                        Reaction::Stop => "stopped".to_owned(),
+                        Reaction::Retract => "holding".to_owned(),
+                    }
+                }
+            }
+        };
+        Metrics {
+            controller: "x".to_owned(),
+            csv: "x.csv".to_owned(),
+            status: "completed".to_owned(),
+            peak_force_n,
+            peak_depth_m,
+            time_in_contact_s: contact_rows as f64 * dt_s,
+            last_contact_end_s: end_row.map(|k| rows[k].t),
+            time_to_return_s,
+            max_pain_class: rows.iter().map(|r| r.pain).max().unwrap_or(PainClass::I),
+            final_state,
+        }
+    }
+
+    #[test]
+    fn metrics_recorder_matches_the_whole_trace_metrics() {
+        let dt_s = 0.001;
+        // A small LCG: reproducible runs of contacts, settling and q_d moves.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = |m: u64| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) % m
+        };
+        let offsets = [0.0, 0.0, 0.0, 1e-4, 0.01];
+        let (mut returned, mut none) = (0, 0);
+        for case in 0..3000 {
+            let n = next(40) as usize;
+            let patches = 1 + next(3) as usize;
+            let mut rows: Vec<Row> = Vec::with_capacity(n);
+            for k in 0..n {
+                let reading = |d: u64, f: u64| PatchReading {
+                    depth_m: [0.0, 0.0, 0.002, -0.0][d as usize],
+                    force_n: [0.0, 0.1, 0.7, 3.3][f as usize],
+                    stress_pa: 0.0,
+                };
+                let q0 = offsets[next(offsets.len() as u64) as usize];
+                let hold = k > 0 && next(4) > 0;
+                let q = if hold {
+                    rows[k - 1].q.clone()
+                } else {
+                    vec![0.3 + q0, -0.2]
+                };
+                let qd = if next(5) == 0 {
+                    vec![0.3 + 0.001 * next(3) as f64, -0.2]
+                } else {
+                    vec![0.3, -0.2]
+                };
+                rows.push(Row {
+                    t: k as f64 * dt_s,
+                    patches: (0..patches).map(|_| reading(next(4), next(4))).collect(),
+                    pain: PainClass::from_number(1 + next(4) as u8).unwrap(),
+                    q,
+                    qd,
+                });
+            }
+            for baseline in [None, Some(Reaction::Stop), Some(Reaction::Retract)] {
+                let mut rec = MetricsRecorder::new(dt_s);
+                for (k, r) in rows.iter().enumerate() {
+                    rec.record_step(&record(k, r)).unwrap();
+                }
+                let got = rec.metrics("x", Path::new("out/x.csv"), baseline, "completed");
+                let want = whole_trace(&rows, dt_s, baseline);
+                assert_eq!(got, want, "case {case}, {n} rows");
+                // Bit for bit, as compare.json writes them.
+                assert_eq!(
+                    serde_json::to_string(&got).unwrap(),
+                    serde_json::to_string(&want).unwrap()
+                );
+                match want.time_to_return_s {
+                    Some(_) => returned += 1,
+                    None => none += 1,
+                }
+            }
+        }
+        // Both outcomes of the return were exercised.
+        assert!(
+            returned > 100 && none > 100,
+            "{returned} returned, {none} not"
+        );
+    }
 }

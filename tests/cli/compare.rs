@@ -1,25 +1,32 @@
 //! `arns compare` and the baseline controller: the table against its CSV traces, the
-//! baseline's reflex (reacts within one step above threshold, nothing below), and bad
-//! baseline configuration (exit 2 naming the JSON path).
+//! side-by-side live recording of a skin (each run's skin views, through a real Rerun
+//! receiver), the baseline's reflex (reacts within one step above threshold, nothing below),
+//! and bad baseline configuration (exit 2 naming the JSON path).
 
 use crate::common;
 
+use std::collections::BTreeSet;
+use std::net::{TcpListener, TcpStream};
 use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
 
 use harness::baseline::{BaselineConfig, Reaction};
 use harness::record::{Event, Recorder, StepRecord};
 use harness::scenario::ControllerKind;
 use serde_json::Value;
 
-/// A CSV trace read back by name (independently of `src/commands/compare.rs`).
+/// A CSV trace read back by name (independently of `src/commands/compare.rs`, which
+/// computes its table from the step records instead). Cells are text: a `felt_key.*` cell is
+/// empty when its slot felt nothing; the columns read are numbers.
 struct Csv {
     cols: Vec<String>,
-    rows: Vec<Vec<f64>>,
+    rows: Vec<Vec<String>>,
 }
 
 impl Csv {
     fn read(path: &Path) -> Self {
-        let (cols, rows) = common::read_csv_f64(path);
+        let (cols, rows) = common::read_csv(path);
         Csv { cols, rows }
     }
     fn col(&self, name: &str) -> Vec<f64> {
@@ -28,7 +35,14 @@ impl Csv {
             .iter()
             .position(|h| h == name)
             .unwrap_or_else(|| panic!("no column {name}"));
-        self.rows.iter().map(|r| r[c]).collect()
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                r[c].parse()
+                    .unwrap_or_else(|e| panic!("{name}, row {k}: `{}`: {e}", r[c]))
+            })
+            .collect()
     }
     fn joints(&self, prefix: &str) -> Vec<Vec<f64>> {
         let n = self.cols.iter().filter(|h| h.starts_with("q_")).count();
@@ -189,6 +203,177 @@ fn compare_forearm_bump_takes_the_whole_skin_not_only_the_first_patch() {
 #[test]
 fn compare_finger_press_matches_its_csvs() {
     compare_scenario("finger-press");
+}
+
+/// The Rerun CLI: `ARNS_RERUN` (set by scripts/test.sh), else `rerun` from PATH.
+fn rerun_cli() -> Command {
+    Command::new(std::env::var("ARNS_RERUN").unwrap_or_else(|_| "rerun".into()))
+}
+
+/// A real Rerun receiver on a free loopback port saving to `save`, once it accepts
+/// connections; its port.
+fn receiver(save: &Path) -> (Child, u16) {
+    let port = TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let child = rerun_cli()
+        .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
+        .arg(save)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start the Rerun CLI (scripts/setup-rerun.sh installs it; ARNS_RERUN names it)");
+    let start = Instant::now();
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "receiver on {port} not up"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    (child, port)
+}
+
+/// Stops a receiver as a user does (Ctrl-C), so that it closes its file.
+fn stop(mut child: Child) {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let start = Instant::now();
+    while child.try_wait().ok().flatten().is_none() {
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = child.wait();
+}
+
+/// The space origins of the blueprint's views in `rrd` (`/arns/signals/pain/class`, …), as
+/// `rerun rrd print -vvv` shows them (a `[/…]` cell of a blueprint row), with the views'
+/// display names (`[arns: Events]`, …): every bracketed cell of the printed rows.
+fn blueprint_cells(dir: &Path, rrd: &str) -> BTreeSet<String> {
+    let o = rerun_cli()
+        .args(["rrd", "print", "-vvv", rrd])
+        .current_dir(dir)
+        .output()
+        .expect("run the Rerun CLI");
+    assert!(
+        o.status.success(),
+        "rerun rrd print: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    let cells: BTreeSet<String> = text
+        .lines()
+        .filter(|l| l.contains("row_"))
+        .flat_map(|l| l.split('┆'))
+        .filter_map(|cell| {
+            let cell = cell.trim_matches(|c: char| c == '│' || c.is_whitespace());
+            let inner = cell.strip_prefix('[')?.strip_suffix(']')?;
+            Some(inner.to_owned())
+        })
+        .collect();
+    assert!(
+        cells.contains("/arns/events"),
+        "no view origins in the printed blueprint"
+    );
+    cells
+}
+
+/// `arns compare --connect` on a whole-arm skin, saved by a real Rerun receiver: its
+/// blueprint gives each run (the aRNS and the baseline, whose controller classifies no
+/// patch) the skin views of the single-run skin blueprint (the patches' force, depth,
+/// stress and class plots, the pain lanes with the patches', the skin close-up), and the
+/// recording holds every step of what they show.
+#[test]
+fn compare_connect_shows_each_runs_skin_views_side_by_side() {
+    let dir_guard = common::scratch("compare-live-skin");
+    let dir = dir_guard.path().to_path_buf();
+    // forearm-bump cut to 0.3 s (its scripted events dropped): every entity, and a short
+    // print.
+    let o = common::arns()
+        .args(["show", "forearm-bump"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let mut v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["duration_s"] = serde_json::json!(0.3);
+    v["events"] = serde_json::json!([]);
+    std::fs::write(
+        dir.join("skin.json"),
+        serde_json::to_string_pretty(&v).unwrap(),
+    )
+    .unwrap();
+    let patches: Vec<String> = v["robot"]["patches"]
+        .as_object()
+        .expect("forearm-bump has skin patches")
+        .keys()
+        .cloned()
+        .collect();
+    assert!(patches.len() > 1, "{patches:?}");
+
+    let (rx, port) = receiver(&dir.join("live.rrd"));
+    let o = common::run_in(
+        &[
+            "compare",
+            "skin.json",
+            &format!("--connect=rerun+http://127.0.0.1:{port}/proxy"),
+            "--realtime=0",
+            "--out",
+            "live",
+        ],
+        &dir,
+    );
+    stop(rx);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+
+    let cells = blueprint_cells(&dir, "live.rrd");
+    let rec = arns_rerun::readback::open(&dir.join("live.rrd")).expect("read live.rrd");
+    let (_, rows) = common::read_csv(&dir.join("live/arns.csv"));
+    for root in ["arns", "baseline"] {
+        for (entity, what) in [
+            (arns_rerun::ENTITY_PATCH_FORCE, "patch force plot"),
+            (arns_rerun::ENTITY_PATCH_DEPTH, "patch depth plot"),
+            (arns_rerun::ENTITY_PATCH_STRESS, "patch stress plot"),
+            (arns_rerun::ENTITY_PATCH_CLASS, "patch class plot"),
+            ("pain", "pain lanes (robot and patches)"),
+            ("world", "3D views"),
+            (arns_rerun::ENTITY_PAIN_CLASS, "robot class plot"),
+            (arns_rerun::ENTITY_EVENTS, "events"),
+        ] {
+            assert!(
+                cells.contains(&format!("/{root}/{entity}")),
+                "{root}: no {what} view (origin /{root}/{entity}) in the blueprint: {cells:?}"
+            );
+        }
+        assert!(
+            cells.contains(&format!("{root}: Skin close-up")),
+            "{root}: no skin close-up: {cells:?}"
+        );
+        // What the views show is recorded: every step's patch readings, each patch's lane.
+        for entity in [
+            arns_rerun::ENTITY_PATCH_FORCE,
+            arns_rerun::ENTITY_PATCH_DEPTH,
+        ] {
+            let got = rec.scalar_rows(&format!("{root}/{entity}"));
+            assert_eq!(got.len(), rows.len(), "{root}/{entity}");
+            assert!(
+                got.iter().all(|(_, r)| r.len() == patches.len()),
+                "{root}/{entity}"
+            );
+        }
+        for p in &patches {
+            let lane = format!("{root}/{}/{p}", arns_rerun::ENTITY_PATCH_LANES);
+            assert!(
+                rec.entity_paths().contains(&lane),
+                "{root}: no lane {lane}: {:?}",
+                rec.entity_paths()
+            );
+        }
+    }
 }
 
 /// Keeps what the reflex tests need from each step.

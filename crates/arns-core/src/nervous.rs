@@ -1,7 +1,7 @@
 //! The paper's single contact: tissue → spiking → interpretation → control.
 //!
 //! [`Perception`] is tissue + spiking + interpretation (for sensor replay, no controller);
-//! [`Nervous`] is Perception + [`PainController`](crate::control::PainController). Both are
+//! [`Nervous`] is Perception + [`PainController`]. Both are
 //! the skin pipeline of [`crate::skin`] with one patch of one contact slot (the fingertip):
 //! this module keeps the paper's one-stimulus interface ([`Stimulus`]), the input checks
 //! every pipeline shares, and the [`Output`] of a step.

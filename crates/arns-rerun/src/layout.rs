@@ -229,28 +229,110 @@ fn scene_views(root: &str, focus: &[String]) -> ContainerLike {
     .into()
 }
 
-/// Runs side by side (`arns compare --connect`): one column per `(root, focus)`, each with
+/// Runs side by side (`arns compare --connect`): one column per `(root, scene)`, each with
 /// the run's 3D close-up, contact force, pain class, joints q, torques τ and its events, so the
-/// same quantity of two runs sits at the same height; the time cursor is shared.
-pub(super) fn side_by_side(columns: &[(&str, &[String])]) -> Blueprint {
-    let column = |&(root, focus): &(&str, &[String])| -> ContainerLike {
-        let ts = |name: &str, origin: &str| -> ContainerLike {
-            TimeSeriesView::new(format!("{root}: {name}"))
-                .with_origin(under(root, origin))
-                .into()
-        };
+/// same quantity of two runs sits at the same height; the time cursor is shared. A scene with
+/// skin patches gets a skin column instead ([`skin_column`]).
+pub(super) fn side_by_side(columns: &[(&str, &SceneGeometry)]) -> Blueprint {
+    let column = |&(root, scene): &(&str, &SceneGeometry)| -> ContainerLike {
+        if !scene.patches.is_empty() {
+            return skin_column(root, scene);
+        }
+        let ts = |name: &str, origin: &str| rooted_ts(root, name, origin);
         Vertical::new([
-            scene_views(root, focus),
+            scene_views(root, &scene.focus),
             ts("Contact force (N)", "signals/contact/force_n"),
             ts("Pain class (1 = I … 4 = IV)", ENTITY_PAIN_CLASS),
             ts("Joints q (rad; m for a slider)", ENTITY_JOINT_Q),
             ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
-            TextLogView::new(format!("{root}: Events"))
-                .with_origin(under(root, ENTITY_EVENTS))
-                .into(),
+            events_view(root),
         ])
         .with_row_shares([2.0, 1.0, 0.7, 1.0, 1.0, 0.8])
         .into()
     };
     finish(Horizontal::new(columns.iter().map(column)).into())
+}
+
+/// A time-series view titled `<root>: <name>` of the entities under `<root>/<origin>`.
+fn rooted_ts(root: &str, name: &str, origin: &str) -> ContainerLike {
+    TimeSeriesView::new(format!("{root}: {name}"))
+        .with_origin(under(root, origin))
+        .into()
+}
+
+/// The event log of the run under `root`.
+fn events_view(root: &str) -> ContainerLike {
+    TextLogView::new(format!("{root}: Events"))
+        .with_origin(under(root, ENTITY_EVENTS))
+        .into()
+}
+
+/// The side-by-side column of a skin run under `root`, with the skin views of its
+/// single-run blueprint ([`skin_blueprint`]): the skin's 3D slot, the patches' force, depth
+/// and stress plots (one line per patch) ahead of the first patch's contact force, the
+/// robot's class plot beside the patches', the pain lanes of the robot and of every patch,
+/// joints q, torques τ and the events. (A run without patch classes, the baseline reflex,
+/// has empty patch lanes and a NaN class series.)
+fn skin_column(root: &str, scene: &SceneGeometry) -> ContainerLike {
+    let ts = |name: &str, origin: &str| rooted_ts(root, name, origin);
+    let first = scene.patches.first().map_or("first", |p| p.name.as_str());
+    Vertical::new([
+        rooted_skin_scene_views(root, scene),
+        Tabs::new([
+            ts("Skin patches: normal force (N)", ENTITY_PATCH_FORCE),
+            ts("Skin patches: depth (m)", ENTITY_PATCH_DEPTH),
+            ts(
+                "Skin patches: largest Hertz stress (Pa)",
+                ENTITY_PATCH_STRESS,
+            ),
+            ts(
+                &format!("Contact force, {first} patch (N)"),
+                "signals/contact/force_n",
+            ),
+        ])
+        .into(),
+        Tabs::new([
+            ts("Pain class (1 = I … 4 = IV)", ENTITY_PAIN_CLASS),
+            ts("Skin patches: class (1 = I … 4 = IV)", ENTITY_PATCH_CLASS),
+        ])
+        .into(),
+        StateTimelineView::new(format!(
+            "{root}: Pain lanes: robot I–IV, thermal normal/hot, skin patches I–IV"
+        ))
+        .with_origin(under(root, "pain"))
+        .into(),
+        ts("Joints q (rad; m for a slider)", ENTITY_JOINT_Q),
+        ts("Torques τ_ff / τ (N·m; N for a slider)", "signals/torque"),
+        events_view(root),
+    ])
+    .with_row_shares([2.0, 1.0, 0.7, 0.9, 1.0, 1.0, 0.8])
+    .into()
+}
+
+/// The 3D slot of a skin run under `root`: a close-up of the robot and what touches it
+/// (everything under `<root>/world` but the planes, as [`skin_scene_views`]), then the whole
+/// robot and scene.
+fn rooted_skin_scene_views(root: &str, scene: &SceneGeometry) -> ContainerLike {
+    let mut contents = vec![format!("+ {}/**", under(root, "world"))];
+    for b in &scene.bodies {
+        for g in b.geoms.iter().filter(|g| g.kind == GeomKind::Plane) {
+            contents.push(format!(
+                "- {}",
+                under(
+                    root,
+                    &SceneGeometry::geom_entity(&b.name, &g.name).to_string()
+                )
+            ));
+        }
+    }
+    Tabs::new([
+        Spatial3DView::new(format!("{root}: Skin close-up"))
+            .with_origin(under(root, "world"))
+            .with_contents(contents)
+            .into(),
+        Spatial3DView::new(format!("{root}: Robot and scene"))
+            .with_origin(under(root, "world"))
+            .into(),
+    ])
+    .into()
 }

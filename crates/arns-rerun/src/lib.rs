@@ -61,7 +61,8 @@
 //!
 //! A recording can hold several runs side by side ([`RerunRecorder::create_side_by_side`],
 //! `arns compare --connect`): each run's entities under its own root (`arns/…`,
-//! `baseline/…`), one stream, one blueprint with a column per run.
+//! `baseline/…`), one stream, one blueprint with a column per run (for a skin, with the
+//! run's per-patch plots and pain lanes, as in a single run's skin blueprint).
 //!
 //! [`readback`] decodes a file again (tests, and comparing a run's `.rrd` with its CSV).
 
@@ -339,7 +340,10 @@ impl RerunRecorder {
     /// recorder writes under its own root entity (`<root>/world/…`, `<root>/signals/…`,
     /// `<root>/pain/…`, `<root>/events`; properties `<root>/arns`, `<root>/run`), and the
     /// blueprint puts the parts in columns: 3D close-up, force, pain class, joints, torques
-    /// and events of each. The runs are meant to be stepped in lockstep; every part's
+    /// and events of each; a part whose scene has skin patches gets the skin views of a
+    /// single run's skin blueprint in its column (the skin's 3D close-up, the patches'
+    /// force, depth, stress and class plots, the pain lanes of the robot and of every
+    /// patch). The runs are meant to be stepped in lockstep; every part's
     /// time step must be the same. The recording is named `name`; its file id is
     /// `<name>-<fnv1a64 of the parts' JSON>`.
     pub fn create_side_by_side(
@@ -378,10 +382,8 @@ impl RerunRecorder {
                 .join("\n"),
             ..first.meta.clone()
         };
-        let columns: Vec<(&str, &[String])> = parts
-            .iter()
-            .map(|p| (p.root, p.scene.focus.as_slice()))
-            .collect();
+        let columns: Vec<(&str, &SceneGeometry)> =
+            parts.iter().map(|p| (p.root, p.scene)).collect();
         let opened = open_stream(
             dest,
             &recording_id_for(&joined),

@@ -51,6 +51,7 @@ use crate::csv_file::CsvFile;
 
 mod check;
 mod reader;
+pub mod run;
 pub mod skin;
 
 pub use check::{check_depth, check_finite, check_radius, TimeCheck};
@@ -226,6 +227,28 @@ impl Row {
         ])?;
         let classes = [self.pain_class.as_number(), self.thermal_class.as_number()];
         out.ints(&classes.map(u64::from))
+    }
+}
+
+/// One field of an output row: a float (written in shortest round-trip form) or a class
+/// (1..=4, or thermal 1..=2). The skin and run outputs hand their rows out field by field
+/// ([`skin::skin_fields`], [`run::RunReplayer::fields`]), so that the CSV writer and the
+/// Python binding's arrays take the same values in the same order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Field {
+    /// A float column.
+    Float(f64),
+    /// A class column.
+    Class(u8),
+}
+
+impl Field {
+    /// Appends the field to the current row of `out`.
+    pub fn write(self, out: &mut CsvFile) -> std::io::Result<()> {
+        match self {
+            Field::Float(v) => out.floats(&[v]),
+            Field::Class(c) => out.ints(&[u64::from(c)]),
+        }
     }
 }
 

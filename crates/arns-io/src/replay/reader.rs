@@ -17,7 +17,6 @@ use super::{ReplayError, Sample, DEFAULT_RADIUS_M, DEFAULT_T_AC_COUNTS, INPUT_CO
 /// `depth_m.<patch>`, `radius_m.<patch>` for [`StimulusReader::with_patches`]).
 #[derive(Debug, Clone)]
 struct Layout {
-    fields: usize,
     names: Vec<String>,
     t: usize,
     depth: Vec<Option<usize>>,
@@ -108,7 +107,6 @@ impl Layout {
             }
         }
         Ok(Layout {
-            fields: names.len(),
             names,
             t,
             depth,
@@ -119,20 +117,177 @@ impl Layout {
     }
 }
 
+/// The rows of a replay input CSV, one record at a time: the `csv` crate's reader with line
+/// numbers, the blank-line rule and the field-count and number checks that the stimulus and
+/// the run readers share.
+#[derive(Debug)]
+pub(super) struct Lines<R> {
+    input: csv::Reader<LineEnded<R>>,
+    /// The file's name in messages.
+    pub(super) file: String,
+    /// The latest record read.
+    pub(super) record: csv::StringRecord,
+    /// The line number of the latest line read (1-based).
+    pub(super) line: u64,
+    /// The line a row would start on if no blank line came before it.
+    next_line: u64,
+    blank_at: Option<u64>,
+    done: bool,
+}
+
+impl<R: Read> Lines<R> {
+    /// Reads the header from `input` (`file` names it in messages); `empty` is the message for
+    /// a file without one (nothing, or a blank first line).
+    pub(super) fn new(
+        input: R,
+        file: &str,
+        empty: &str,
+    ) -> Result<(Self, Vec<String>), ReplayError> {
+        let mut input = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .buffer_capacity(1 << 16)
+            .from_reader(LineEnded::new(input));
+        let mut record = csv::StringRecord::new();
+        let found = input
+            .read_record(&mut record)
+            .map_err(|e| read_error(file, 1, e))?;
+        if !found || record.iter().all(str::is_empty) {
+            return Err(ReplayError::Line {
+                file: file.to_owned(),
+                line: 1,
+                message: empty.to_owned(),
+            });
+        }
+        let names: Vec<String> = record.iter().map(str::to_owned).collect();
+        let next_line = input.position().line();
+        let lines = Lines {
+            input,
+            file: file.to_owned(),
+            record,
+            line: 1,
+            next_line,
+            blank_at: None,
+            done: false,
+        };
+        Ok((lines, names))
+    }
+
+    /// Reads the next data row into [`Lines::record`]; `Ok(false)` at the end of the file.
+    /// Blank lines end the data: one followed by a row is an error naming the first blank.
+    pub(super) fn next_record(&mut self) -> Result<bool, ReplayError> {
+        loop {
+            if self.done {
+                return Ok(false);
+            }
+            let found = self
+                .input
+                .read_record(&mut self.record)
+                .map_err(|e| read_error(&self.file, self.next_line, e))?;
+            if !found {
+                self.done = true;
+                return Ok(false);
+            }
+            // The record's position is where reading began: the csv reader skips empty lines
+            // before a row. Every row ends with a line end (`LineEnded`), so its own line is
+            // the one before the reader's position.
+            let start = self.record.position().map_or(self.next_line, |p| p.line());
+            let after = self.input.position().line();
+            let line = after - 1;
+            self.next_line = after;
+            self.line = line;
+            if line > start {
+                self.blank_at.get_or_insert(start);
+            }
+            // A line of spaces is one empty field.
+            if self.record.len() == 1 && self.record[0].is_empty() {
+                self.blank_at.get_or_insert(line);
+                continue;
+            }
+            if let Some(b) = self.blank_at {
+                return Err(ReplayError::Line {
+                    file: self.file.clone(),
+                    line: b,
+                    message: format!(
+                        "blank line followed by data at line {line}: expected one row per line"
+                    ),
+                });
+            }
+            return Ok(true);
+        }
+    }
+}
+
+impl<R> Lines<R> {
+    /// An error in column `column` of the latest line.
+    pub(super) fn value_err(&self, column: &str, message: String) -> ReplayError {
+        ReplayError::Value {
+            file: self.file.clone(),
+            line: self.line,
+            column: column.to_owned(),
+            message,
+        }
+    }
+
+    /// An error naming the missing or extra column when the latest record does not have one
+    /// field per name of the header `names`.
+    pub(super) fn check_fields(&self, names: &[String]) -> Result<(), ReplayError> {
+        let fields = names.len();
+        let count = self.record.len();
+        if count == fields {
+            return Ok(());
+        }
+        let message = if count < fields {
+            format!(
+                "{count} fields, expected {fields} ({}): column `{}` missing",
+                names.join(","),
+                names[count]
+            )
+        } else {
+            format!(
+                "{count} fields, expected {fields} ({}): extra field {} = `{}` after the last column `{}`",
+                names.join(","),
+                fields + 1,
+                self.record.get(fields).unwrap_or(""),
+                names[fields - 1]
+            )
+        };
+        Err(ReplayError::Line {
+            file: self.file.clone(),
+            line: self.line,
+            message,
+        })
+    }
+
+    /// A finite number from the cell at `pos` (column `name`) of the latest record.
+    pub(super) fn number(&self, name: &str, pos: usize) -> Result<f64, ReplayError> {
+        let s = &self.record[pos];
+        if s.is_empty() {
+            return Err(self.value_err(name, "empty value, expected a finite number".into()));
+        }
+        let v: f64 = s.parse().map_err(|_| {
+            self.value_err(
+                name,
+                format!("`{s}` is not a number, expected a finite number"),
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(
+                self.value_err(name, format!("{s} is not finite, expected a finite number"))
+            );
+        }
+        Ok(v)
+    }
+}
+
 /// Streaming stimulus reader: validates every row (values, monotone and uniform t).
 #[derive(Debug)]
 pub struct StimulusReader<R> {
-    input: csv::Reader<LineEnded<R>>,
-    file: String,
-    record: csv::StringRecord,
-    line: u64,
-    /// The line a row would start on if no blank line came before it.
-    next_line: u64,
+    lines: Lines<R>,
     layout: Layout,
     times: TimeCheck,
     rows: u64,
-    blank_at: Option<u64>,
-    done: bool,
 }
 
 impl StimulusReader<File> {
@@ -171,47 +326,27 @@ impl<R: Read> StimulusReader<R> {
     }
 
     fn build(input: R, file: &str, patches: Option<&[&str]>) -> Result<Self, ReplayError> {
-        let mut input = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .buffer_capacity(1 << 16)
-            .from_reader(LineEnded::new(input));
-        let mut record = csv::StringRecord::new();
-        let line_err = |message: String| ReplayError::Line {
+        let (lines, names) = Lines::new(
+            input,
+            file,
+            "empty file: expected a header naming the columns (t, depth_m, and optionally radius_m, t_ac)",
+        )?;
+        let layout = Layout::new(names, patches).map_err(|message| ReplayError::Line {
             file: file.to_owned(),
             line: 1,
             message,
-        };
-        let found = input
-            .read_record(&mut record)
-            .map_err(|e| read_error(file, 1, e))?;
-        if !found || record.iter().all(str::is_empty) {
-            return Err(line_err(
-                "empty file: expected a header naming the columns (t, depth_m, and optionally radius_m, t_ac)"
-                    .into(),
-            ));
-        }
-        let names: Vec<String> = record.iter().map(str::to_owned).collect();
-        let layout = Layout::new(names, patches).map_err(line_err)?;
-        let next_line = input.position().line();
+        })?;
         Ok(Self {
-            input,
-            file: file.to_owned(),
-            record,
-            line: 1,
-            next_line,
+            lines,
             layout,
             times: TimeCheck::default(),
             rows: 0,
-            blank_at: None,
-            done: false,
         })
     }
 
     /// The stimulus file's name.
     pub fn file(&self) -> &str {
-        &self.file
+        &self.lines.file
     }
 
     /// The step T_s = t₁ − t₀, once two rows have been read.
@@ -226,16 +361,7 @@ impl<R: Read> StimulusReader<R> {
 
     /// The line number of the latest line read (1-based).
     pub fn line(&self) -> u64 {
-        self.line
-    }
-
-    fn value_err(&self, column: &str, message: String) -> ReplayError {
-        ReplayError::Value {
-            file: self.file.clone(),
-            line: self.line,
-            column: column.to_owned(),
-            message,
-        }
+        self.lines.line
     }
 
     /// The next validated sample, `Ok(None)` at the end of the file (the one patch of
@@ -265,96 +391,10 @@ impl<R: Read> StimulusReader<R> {
         depth_m: &mut [f64],
         radius_m: &mut [f64],
     ) -> Result<Option<(f64, f64)>, ReplayError> {
-        loop {
-            if self.done {
-                return Ok(None);
-            }
-            let found = self
-                .input
-                .read_record(&mut self.record)
-                .map_err(|e| read_error(&self.file, self.next_line, e))?;
-            if !found {
-                self.done = true;
-                return Ok(None);
-            }
-            // The record's position is where reading began: the csv reader skips empty lines
-            // before a row. Every row ends with a line end (`LineEnded`), so its own line is
-            // the one before the reader's position.
-            let start = self.record.position().map_or(self.next_line, |p| p.line());
-            let after = self.input.position().line();
-            let line = after - 1;
-            self.next_line = after;
-            self.line = line;
-            if line > start {
-                self.blank_at.get_or_insert(start);
-            }
-            // A line of spaces is one empty field.
-            if self.record.len() == 1 && self.record[0].is_empty() {
-                self.blank_at.get_or_insert(line);
-                continue;
-            }
-            if let Some(b) = self.blank_at {
-                return Err(ReplayError::Line {
-                    file: self.file.clone(),
-                    line: b,
-                    message: format!(
-                        "blank line followed by data at line {line}: expected one row per line"
-                    ),
-                });
-            }
-            return self.parse_row(depth_m, radius_m).map(Some);
+        if !self.lines.next_record()? {
+            return Ok(None);
         }
-    }
-
-    /// An error naming the missing or extra column when the row's field count is wrong.
-    fn check_fields(&self) -> Result<(), ReplayError> {
-        let l = &self.layout;
-        let count = self.record.len();
-        if count == l.fields {
-            return Ok(());
-        }
-        let message = if count < l.fields {
-            format!(
-                "{count} fields, expected {} ({}): column `{}` missing",
-                l.fields,
-                l.names.join(","),
-                l.names[count]
-            )
-        } else {
-            format!(
-                "{count} fields, expected {} ({}): extra field {} = `{}` after the last column `{}`",
-                l.fields,
-                l.names.join(","),
-                l.fields + 1,
-                self.record.get(l.fields).unwrap_or(""),
-                l.names[l.fields - 1]
-            )
-        };
-        Err(ReplayError::Line {
-            file: self.file.clone(),
-            line: self.line,
-            message,
-        })
-    }
-
-    /// A finite number from the cell at `pos` (column `name`).
-    fn number(&self, name: &str, pos: usize) -> Result<f64, ReplayError> {
-        let s = &self.record[pos];
-        if s.is_empty() {
-            return Err(self.value_err(name, "empty value, expected a finite number".into()));
-        }
-        let v: f64 = s.parse().map_err(|_| {
-            self.value_err(
-                name,
-                format!("`{s}` is not a number, expected a finite number"),
-            )
-        })?;
-        if !v.is_finite() {
-            return Err(
-                self.value_err(name, format!("{s} is not finite, expected a finite number"))
-            );
-        }
-        Ok(v)
+        self.parse_row(depth_m, radius_m).map(Some)
     }
 
     /// Checks in the order t, then per patch depth and radius, then t_ac, then the time step.
@@ -363,33 +403,33 @@ impl<R: Read> StimulusReader<R> {
         depth_m: &mut [f64],
         radius_m: &mut [f64],
     ) -> Result<(f64, f64), ReplayError> {
-        self.check_fields()?;
-        let l = &self.layout;
-        let t = self.number("t", l.t)?;
+        let (l, lines) = (&self.layout, &self.lines);
+        lines.check_fields(&l.names)?;
+        let t = lines.number("t", l.t)?;
         for p in 0..l.depth.len().min(depth_m.len()).min(radius_m.len()) {
             let [depth_name, radius_name] = &l.patch_columns[p];
             depth_m[p] = match l.depth[p] {
                 Some(c) => {
-                    let d = self.number(depth_name, c)?;
-                    check_depth(d).map_err(|m| self.value_err(depth_name, m))?;
+                    let d = lines.number(depth_name, c)?;
+                    check_depth(d).map_err(|m| lines.value_err(depth_name, m))?;
                     d
                 }
                 None => 0.0,
             };
             radius_m[p] = match l.radius[p] {
                 Some(c) => {
-                    let r = self.number(radius_name, c)?;
-                    check_radius(r).map_err(|m| self.value_err(radius_name, m))?;
+                    let r = lines.number(radius_name, c)?;
+                    check_radius(r).map_err(|m| lines.value_err(radius_name, m))?;
                     r
                 }
                 None => DEFAULT_RADIUS_M,
             };
         }
         let t_ac = match l.t_ac {
-            Some(c) => self.number("t_ac", c)?,
+            Some(c) => lines.number("t_ac", c)?,
             None => DEFAULT_T_AC_COUNTS,
         };
-        self.times.check(t).map_err(|m| self.value_err("t", m))?;
+        self.times.check(t).map_err(|m| lines.value_err("t", m))?;
         self.rows += 1;
         Ok((t, t_ac))
     }
@@ -397,8 +437,8 @@ impl<R: Read> StimulusReader<R> {
     /// The error for a file that ends before the second data row.
     pub(super) fn too_short(&self) -> ReplayError {
         ReplayError::Value {
-            file: self.file.clone(),
-            line: self.line + 1,
+            file: self.lines.file.clone(),
+            line: self.lines.line + 1,
             column: "t".into(),
             message: format!(
                 "end of file after {} data row(s), expected at least 2 (the step T_s = t[1] − t[0] needs two)",
