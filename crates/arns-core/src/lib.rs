@@ -53,7 +53,9 @@ pub mod control;
 pub mod interpretation;
 pub mod nervous;
 pub mod skin;
+pub mod spike_state;
 pub mod spiking;
+pub mod step;
 pub mod tissue;
 
 pub use config::{ArnsConfig, ConfigError, EffectiveDepthReading, PerJoint, TissueDepth};

@@ -12,7 +12,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::spiking::{Channel, SpikeState};
+use crate::spike_state::{Channel, SpikeState};
 
 /// A configuration error: the JSON path of the offending value, the value, and what was
 /// expected.
@@ -307,7 +307,7 @@ pub struct ClassGains {
     pub k_k: SpikeState,
     /// K̈_r of Eq. (20): stiffness relaxation acceleration in Nm/(rad·s²).
     pub k_relax_accel_nm_per_rad_s2: PerJoint,
-    /// k_τ of Eq. (22): pain force per count in N (see [`crate::control::k_tau_from_maxima`]).
+    /// k_τ of Eq. (22): pain force per count in N (see [`k_tau_from_maxima`]).
     pub k_tau: SpikeState,
     /// τ̈_r of Eq. (23): pain torque recovery acceleration in Nm/s² (N/s² on the 1-DoF rig).
     pub tau_recovery_accel_nm_per_s2: PerJoint,
@@ -431,7 +431,7 @@ impl Default for ControlConfig {
         // Table II (LWR4+ / BioTac): k_q acts on the stress channel, k_K on ξ.
         // τ_ff columns are not in Table II: *assumed* Eq. (25) with the Fig. 9 maxima
         // (r_max = 16, r_v,max = 2200 s⁻¹), f_p,max = 50 N (II) and 100 N (III), τ̈_r = 50.
-        let k_tau = |f| crate::control::k_tau_from_maxima(16.0, 2200.0, f);
+        let k_tau = |f| k_tau_from_maxima(16.0, 2200.0, f);
         let class = |kq, qdd, kk, ftau| ClassGains {
             k_q: SpikeState::from_channel(Channel::P, kq),
             q_recovery_accel_rad_per_s2: PerJoint::Uniform(qdd),
@@ -457,5 +457,18 @@ impl Default for ControlConfig {
         }
     }
 }
+
+/// Eq. (25): k_τ = [0, f_p,max / (2 r_max), f_p,max / (2 r_v,max), 0], so r(δ) and r_v each
+/// contribute half of the maximal pain force f_p,max (N) at their maxima (counts, counts/s).
+pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState {
+    let mut k = SpikeState::ZERO;
+    k[Channel::R] = f_p_max_n / (2.0 * r_max);
+    k[Channel::Rv] = f_p_max_n / (2.0 * r_v_max);
+    k
+}
+
+/// The most joints a configuration may have: the largest n the controller's √M solver
+/// supports ([`crate::control::MAX_SQRT_N`] is this number).
+pub const MAX_JOINTS: usize = 64;
 
 mod validate;

@@ -44,7 +44,7 @@ impl ArnsConfig {
             return Err(ConfigError::invalid("n_joints", 0, ">= 1"));
         }
         // √M's fixed-size kernels (control/spd_sqrt.rs) go up to MAX_N joints.
-        if n_joints > crate::control::MAX_SQRT_N {
+        if n_joints > super::MAX_JOINTS {
             return Err(ConfigError::invalid(
                 "n_joints",
                 n_joints,

@@ -86,17 +86,9 @@ use crate::spiking::{Channel, SpikeState};
 
 mod damping;
 mod spd_sqrt;
+pub use crate::config::k_tau_from_maxima;
 pub use damping::{damping_matrix, DampingTorque, NotSpd};
 pub use spd_sqrt::{SpdSqrt, SqrtStats, MAX_N as MAX_SQRT_N};
-
-/// Eq. (25): k_τ = [0, f_p,max / (2 r_max), f_p,max / (2 r_v,max), 0], so r(δ) and r_v each
-/// contribute half of the maximal pain force f_p,max (N) at their maxima (counts, counts/s).
-pub fn k_tau_from_maxima(r_max: f64, r_v_max: f64, f_p_max_n: f64) -> SpikeState {
-    let mut k = SpikeState::ZERO;
-    k[Channel::R] = f_p_max_n / (2.0 * r_max);
-    k[Channel::Rv] = f_p_max_n / (2.0 * r_v_max);
-    k
-}
 
 /// s as f_p reads it: r_v = |r_k − r_{k−1}| / T_s is the rate at t_k − T_s/2, so p, r and ξ
 /// are taken at that instant too, as (s_k + s_{k−1}) / 2. Pairing r_k with that r_v instead

@@ -65,7 +65,7 @@ pub const MAX_NEWTON: usize = 8;
 /// Jacobi leaves pairs with |W_pq| ≤ JACOBI_SKIP · √(W_pp W_qq) for Newton.
 pub const JACOBI_SKIP: f64 = 1e-8;
 /// Largest supported n.
-pub const MAX_N: usize = 64;
+pub const MAX_N: usize = crate::config::MAX_JOINTS;
 /// Re-orthonormalise V on every ORTHO_EVERY-th refresh (and the first).
 const ORTHO_EVERY: u64 = 16;
 /// The fallback full diagonalisation's Jacobi threshold (below rounding).
