@@ -562,11 +562,16 @@ fn check_output(
             limit
         );
     }
-    let inputs_ok = s.wrong_len == 0
-        && s.depth.is_finite()
-        && s.depth >= 0.0
-        && s.radius.is_finite()
-        && s.radius > 0.0
+    // The contact's own values are read only in contact (its depth, radius, J_c); without
+    // contact the depth must be 0 (arns_core::nervous).
+    let contact_ok = if s.in_contact {
+        s.depth.is_finite() && s.depth >= 0.0 && s.radius.is_finite() && s.radius > 0.0
+    } else {
+        s.depth == 0.0
+    };
+    let sizes_ok = s.wrong_len == 0 || (s.wrong_len == 4 && !s.in_contact);
+    let inputs_ok = sizes_ok
+        && contact_ok
         && s.t_ac.is_finite()
         && all_finite(q)
         && all_finite(qdot)

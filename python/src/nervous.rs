@@ -20,7 +20,9 @@ use crate::errors::{value_error, ConfigError};
 /// - `J_c`: translational Jacobian of the robot's contact point, shape (3, n) — rows x, y, z,
 ///   one column per controlled joint; not symmetric: a (n, 3) array is an error, C or
 ///   Fortran order (or strided) accepted; ignored when not in contact (None: zeros);
-/// - `in_contact`: whether u_c and J_c are meaningful (default: depth > 0);
+/// - `in_contact`: whether the robot is in contact (u_c and J_c meaningful); unless set, it
+///   follows the depth at every step (depth > 0), so one object refilled with new depths
+///   works; set it to pin it (a depth > 0 while `in_contact` is False is a fault);
 /// - `t_ac`: the BioTac-like thermal sample T_AC, counts (default 1700, the simulated
 ///   sensor's baseline: no thermal stimulus).
 ///
@@ -40,16 +42,34 @@ pub struct Contact {
     /// J_c, (3, n).
     #[pyo3(get, set, name = "J_c")]
     jacobian: Option<Py<PyAny>>,
-    /// In contact.
-    #[pyo3(get, set)]
-    in_contact: bool,
+    /// In contact, when given; otherwise depth > 0 at each step.
+    in_contact: Option<bool>,
     /// T_AC, counts.
     #[pyo3(get, set)]
     t_ac: f64,
 }
 
+impl Contact {
+    /// Whether the contact is in contact now: as set, else depth > 0.
+    fn touching(&self) -> bool {
+        self.in_contact.unwrap_or(self.depth > 0.0)
+    }
+}
+
 #[pymethods]
 impl Contact {
+    /// Whether the robot is in contact: as set, else depth > 0 (evaluated now).
+    #[getter]
+    fn get_in_contact(&self) -> bool {
+        self.touching()
+    }
+
+    /// Pin `in_contact` (None: follow the depth again).
+    #[setter]
+    fn set_in_contact(&mut self, v: Option<bool>) {
+        self.in_contact = v;
+    }
+
     #[new]
     #[pyo3(signature = (depth, radius, u_c = None, J_c = None, in_contact = None, t_ac = arns_io::replay::DEFAULT_T_AC_COUNTS))]
     #[allow(non_snake_case)]
@@ -66,7 +86,7 @@ impl Contact {
             radius,
             u_c,
             jacobian: J_c,
-            in_contact: in_contact.unwrap_or(depth > 0.0),
+            in_contact,
             t_ac,
         }
     }
@@ -76,7 +96,7 @@ impl Contact {
             "arns.Contact(depth={:?}, radius={:?}, in_contact={}, t_ac={:?})",
             self.depth,
             self.radius,
-            if self.in_contact { "True" } else { "False" },
+            if self.touching() { "True" } else { "False" },
             self.t_ac
         )
     }
@@ -224,7 +244,8 @@ impl PyNervous {
         let item = contacts.get_item(0)?;
         let c = item.cast::<Contact>()?.borrow();
         let mut u_c = Vector3::zeros();
-        if c.in_contact {
+        let in_contact = c.touching();
+        if in_contact {
             if let Some(u) = &c.u_c {
                 u_c = vector3(u.bind(py), "contacts[0].u_c")?;
             }
@@ -233,7 +254,7 @@ impl PyNervous {
                 None => self.jacobian.fill(0.0),
             }
         }
-        Ok((c.depth, c.radius, c.t_ac, u_c, c.in_contact))
+        Ok((c.depth, c.radius, c.t_ac, u_c, in_contact))
     }
 }
 

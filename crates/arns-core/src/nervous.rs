@@ -15,8 +15,8 @@
 //! commands the passive torque τ = τ_G − D_IV q̇ with finite fallbacks (non-finite or
 //! missing τ_G,j / q̇_j count as 0, so with a non-finite τ_G and q̇ the torque is 0).
 //! Torques are always finite and saturated. Without contact (`in_contact` false, or a
-//! depth of exactly 0 for [`Perception`]) there is no contact to check: its depth, radius,
-//! u_c and J_c are not read.
+//! depth of exactly 0 for [`Perception`]) there is no contact to check: its radius, u_c and
+//! J_c are not read, and its depth must be 0 (a depth while not in contact is a fault).
 
 use nalgebra::{DMatrix, Vector3};
 
@@ -210,8 +210,17 @@ impl Nervous {
         self.skin.reset();
     }
 
-    /// One control step T_s: returns the output (valid until the next call).
+    /// One control step T_s: returns the output (valid until the next call). Without
+    /// contact the depth must be 0 (a depth without contact is an input fault).
     pub fn step(&mut self, stim: &Stimulus<'_>, robot: &RobotState<'_>) -> &Output {
+        if !stim.in_contact && stim.depth_m != 0.0 {
+            let fault = Fault::Stimulus {
+                field: "depth_m",
+                value: stim.depth_m,
+                expected: "0 while in_contact is false",
+            };
+            return self.skin.step_faulty(robot, fault);
+        }
         let c = one_contact(
             stim.depth_m,
             stim.object_radius_m,

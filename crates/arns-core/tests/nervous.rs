@@ -180,3 +180,37 @@ fn invalid_mass_is_reported_in_every_class() {
         assert!(step(&mut a, 0.0, &good).fault.is_none());
     }
 }
+
+#[test]
+fn a_depth_without_contact_is_a_fault_and_no_depth_without_contact_is_quiet() {
+    let mut a = Nervous::new(&ArnsConfig::default(), 1, &[0.0], 1e-3).unwrap();
+    let m = DMatrix::from_element(1, 1, 1.0);
+    let jc = DMatrix::zeros(3, 1);
+    let robot = RobotState {
+        q: &[0.0],
+        qdot: &[0.5],
+        mass: &m,
+        gravity_torque: &[2.0],
+    };
+    // Not in contact, depth 0: nothing to feel, class I, no fault.
+    let o = a.step(&common::no_contact(&jc), &robot);
+    assert!(o.fault.is_none());
+    assert_eq!(o.pain, PainClass::I);
+    // Not in contact, yet a depth: an inconsistent stimulus, the safe state.
+    let mut stim = common::no_contact(&jc);
+    stim.depth_m = 1e-3;
+    let o = a.step(&stim, &robot);
+    match o.fault {
+        Some(arns_core::Fault::Stimulus { field, value, .. }) => {
+            assert_eq!((field, value), ("depth_m", 1e-3));
+        }
+        other => panic!("expected a depth fault, got {other:?}"),
+    }
+    assert_eq!(o.pain, PainClass::IV);
+    // Passive: τ = τ_G − D q̇ with D = 10 (default).
+    assert!(
+        (o.tau[0] - (2.0 - 10.0 * 0.5)).abs() < 1e-12,
+        "{}",
+        o.tau[0]
+    );
+}

@@ -285,6 +285,12 @@ impl Skin {
         done
     }
 
+    /// A step with a fault found by the caller's own interface (e.g. [`crate::Nervous`]'s
+    /// stimulus): the safe state, as for any fault [`Skin::step`] finds.
+    pub fn step_faulty(&mut self, robot: &RobotState<'_>, fault: Fault) -> &Output {
+        self.safe_state(robot, fault)
+    }
+
     /// The safe state (the module's one fault branch): class IV latched, passive torque.
     fn safe_state(&mut self, robot: &RobotState<'_>, fault: Fault) -> &Output {
         self.perception.force_severe();
