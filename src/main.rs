@@ -49,11 +49,11 @@ enum Command {
         #[arg(
             long,
             value_name = "off|lz4",
-            default_value = "off",
-            value_parser = ["off", "lz4"],
+            value_enum,
+            default_value_t = RrdCompression::Off,
             conflicts_with = "no_rrd"
         )]
-        rrd_compression: String,
+        rrd_compression: RrdCompression,
         /// Write a CSV trace, one row per control step.
         #[arg(long, value_name = "PATH")]
         csv: Option<PathBuf>,
@@ -96,6 +96,16 @@ enum Command {
 /// Blocks of at least this size get their own mapping, returned to the system when freed
 /// (`mujoco::heap`): it keeps a long recording's peak memory flat (docs/performance.md).
 const MMAP_THRESHOLD_BYTES: usize = 128 * 1024;
+
+/// `--rrd-compression`: how the `.rrd` file's messages are stored
+/// ([`arns_rerun::FileCompression`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum RrdCompression {
+    /// Uncompressed.
+    Off,
+    /// LZ4, as Rerun's own file sink.
+    Lz4,
+}
 
 fn main() -> ExitCode {
     mujoco::heap::fix_mmap_threshold(MMAP_THRESHOLD_BYTES);
@@ -206,10 +216,9 @@ fn dispatch(cli: Cli) -> Result<u8, Failure> {
             summary,
             live,
         } => {
-            let compression = if rrd_compression == "lz4" {
-                arns_rerun::FileCompression::Lz4
-            } else {
-                arns_rerun::FileCompression::Off
+            let compression = match rrd_compression {
+                RrdCompression::Off => arns_rerun::FileCompression::Off,
+                RrdCompression::Lz4 => arns_rerun::FileCompression::Lz4,
             };
             let rrd = if no_rrd {
                 None

@@ -306,7 +306,8 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         results.len() - drifted - errors
     );
     if let Some(p) = &args.junit {
-        let xml = super::junit::render("arns check", &junit_cases(&results), t0.elapsed());
+        let xml = super::junit::render("arns check", &junit_cases(&results), t0.elapsed())
+            .map_err(super::runtime)?;
         arns_io::atomic::write(p, xml.as_bytes())
             .map_err(|e| super::runtime(anyhow::anyhow!("--junit {}: {e}", p.display())))?;
     }

@@ -1,8 +1,9 @@
 //! JUnit XML reports, in the common format CI systems read (one `<testsuite>` in
 //! `<testsuites>`, one `<testcase>` per case with `<failure>`, `<error>` or `<skipped>`).
 //! `tests/data/junit/junit.xsd` describes the format; a test validates our output against it.
+//! The XML is written by the maintained `quick-junit` crate; this module maps `arns check`'s
+//! verdicts onto it.
 
-use std::fmt::Write as _;
 use std::time::Duration;
 
 /// How a case ended.
@@ -35,53 +36,16 @@ pub struct Case {
     pub verdict: Verdict,
 }
 
-/// `s` as XML character data or attribute value: markup characters escaped, characters that
-/// XML 1.0 does not allow (most C0 controls) replaced by U+FFFD.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\n' => out.push_str("&#10;"),
-            '\t' | '\r' => {
-                let _ = write!(out, "&#{};", c as u32);
-            }
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// The report: `<testsuites>` with one `<testsuite name=suite>` of `cases`.
-pub fn render(suite: &str, cases: &[Case], elapsed: Duration) -> String {
-    let count = |f: fn(&Verdict) -> bool| cases.iter().filter(|c| f(&c.verdict)).count();
-    let failures = count(|v| matches!(v, Verdict::Failure { .. }));
-    let errors = count(|v| matches!(v, Verdict::Error { .. }));
-    let skipped = count(|v| matches!(v, Verdict::Skipped { .. }));
-    let totals = format!(
-        "tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"{skipped}\" time=\"{:.3}\"",
-        cases.len(),
-        elapsed.as_secs_f64()
-    );
-    let suite = escape(suite);
-    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(x, "<testsuites name=\"{suite}\" {totals}>");
-    let _ = writeln!(x, "  <testsuite name=\"{suite}\" {totals}>");
+/// The report: `<testsuites>` with one `<testsuite name=suite>` of `cases`, written by the
+/// `quick-junit` crate (nextest's JUnit writer: escaping, counts, times). An error only if
+/// the XML cannot be written.
+pub fn render(suite: &str, cases: &[Case], elapsed: Duration) -> anyhow::Result<String> {
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    let mut ts = TestSuite::new(suite);
+    ts.set_time(elapsed);
     for c in cases {
-        let _ = write!(
-            x,
-            "    <testcase name=\"{}\" classname=\"{}\" time=\"{:.3}\"",
-            escape(&c.name),
-            escape(&c.classname),
-            c.seconds
-        );
-        match &c.verdict {
-            Verdict::Pass => x.push_str("/>\n"),
+        let status = match &c.verdict {
+            Verdict::Pass => TestCaseStatus::success(),
             Verdict::Failure {
                 kind,
                 message,
@@ -92,31 +56,33 @@ pub fn render(suite: &str, cases: &[Case], elapsed: Duration) -> String {
                 message,
                 text,
             } => {
-                let tag = if matches!(c.verdict, Verdict::Failure { .. }) {
-                    "failure"
+                let k = if matches!(c.verdict, Verdict::Failure { .. }) {
+                    NonSuccessKind::Failure
                 } else {
-                    "error"
+                    NonSuccessKind::Error
                 };
-                // Text content keeps its line breaks (only attributes need `&#10;`).
-                let body = escape(text).replace("&#10;", "\n");
-                let _ = write!(
-                    x,
-                    ">\n      <{tag} message=\"{}\" type=\"{}\">{body}</{tag}>\n    </testcase>\n",
-                    escape(message),
-                    escape(kind)
-                );
+                let mut s = TestCaseStatus::non_success(k);
+                s.set_message(message.as_str())
+                    .set_type(kind.as_str())
+                    .set_description(text.as_str());
+                s
             }
             Verdict::Skipped { message } => {
-                let _ = write!(
-                    x,
-                    ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
-                    escape(message)
-                );
+                let mut s = TestCaseStatus::skipped();
+                s.set_message(message.as_str());
+                s
             }
-        }
+        };
+        let mut tc = TestCase::new(c.name.as_str(), status);
+        tc.set_classname(c.classname.as_str())
+            .set_time(Duration::from_secs_f64(c.seconds.max(0.0)));
+        ts.add_test_case(tc);
     }
-    x.push_str("  </testsuite>\n</testsuites>\n");
-    x
+    let mut report = Report::new(suite);
+    report.set_time(elapsed).add_test_suite(ts);
+    report
+        .to_string()
+        .map_err(|e| anyhow::anyhow!("writing the JUnit report: {e}"))
 }
 
 #[cfg(test)]
@@ -124,15 +90,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn markup_and_control_characters_are_escaped() {
-        assert_eq!(
-            escape("a<b & \"c\" 'd'>\n\u{1}"),
-            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;&#10;\u{FFFD}"
-        );
-    }
-
-    #[test]
-    fn counts_and_verdicts_appear_in_the_report() {
+    fn counts_verdicts_and_escaped_text_appear_in_the_report() {
         let cases = vec![
             Case {
                 name: "a".into(),
@@ -146,15 +104,30 @@ mod tests {
                 seconds: 0.25,
                 verdict: Verdict::Failure {
                     kind: "drift".into(),
-                    message: "m".into(),
+                    message: "m & n".into(),
                     text: "line 1\nline 2".into(),
                 },
             },
+            Case {
+                name: "c".into(),
+                classname: "k".into(),
+                seconds: 0.0,
+                verdict: Verdict::Skipped {
+                    message: "interrupted".into(),
+                },
+            },
         ];
-        let x = render("s", &cases, Duration::from_millis(1750));
-        assert!(x.contains("tests=\"2\" failures=\"1\" errors=\"0\" skipped=\"0\" time=\"1.750\""));
-        assert!(x.contains("<testcase name=\"a\" classname=\"k\" time=\"1.500\"/>"));
-        assert!(x.contains("name=\"b&lt;\""));
-        assert!(x.contains("<failure message=\"m\" type=\"drift\">line 1\nline 2</failure>"));
+        let x = render("s", &cases, Duration::from_millis(1750)).unwrap();
+        assert!(x.contains("tests=\"3\""), "{x}");
+        assert!(x.contains("failures=\"1\""), "{x}");
+        assert!(x.contains("errors=\"0\""), "{x}");
+        // quick-junit counts skipped cases as `disabled` (the JUnit schema's attribute).
+        assert!(x.contains("disabled=\"1\""), "{x}");
+        assert!(x.contains("time=\"1.750\""), "{x}");
+        assert!(x.contains("name=\"b&lt;\""), "{x}");
+        assert!(x.contains("message=\"m &amp; n\""), "{x}");
+        assert!(x.contains("type=\"drift\""), "{x}");
+        assert!(x.contains("line 1\nline 2"), "{x}");
+        assert!(x.contains("<skipped message=\"interrupted\""), "{x}");
     }
 }

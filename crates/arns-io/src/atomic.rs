@@ -108,9 +108,62 @@ pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
 }
 
+/// Marker file of a directory written by [`write_dir`]: present only in a complete copy.
+pub const COMPLETE_MARKER: &str = ".complete";
+
+/// Writes `files` (paths relative to `dir`, contents) into the directory `dir` so that `dir`
+/// appears only complete: into a staging directory beside it (unique per process and call),
+/// marked [`COMPLETE_MARKER`], then renamed to `dir`. A `dir` that is already complete is
+/// kept as it is (the contents are the caller's to make unique, e.g. a hash in the name);
+/// when another process or thread wins the rename race, its copy is used and the staging
+/// directory removed. Returns `dir`.
+pub fn write_dir<'a>(
+    dir: &Path,
+    files: impl IntoIterator<Item = (&'a str, &'a [u8])>,
+) -> std::io::Result<PathBuf> {
+    if dir.join(COMPLETE_MARKER).is_file() {
+        return Ok(dir.to_path_buf());
+    }
+    static STAGING: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let nth = STAGING.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let staging = with_suffix(dir, &format!(".{}.{nth}", std::process::id()));
+    for (p, c) in files {
+        let target = staging.join(p);
+        if let Some(parent) = target.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        std::fs::write(&target, c)?;
+    }
+    std::fs::write(staging.join(COMPLETE_MARKER), b"")?;
+    match std::fs::rename(&staging, dir) {
+        Ok(()) => Ok(dir.to_path_buf()),
+        // Another process won the race: use its copy.
+        Err(_) if dir.join(COMPLETE_MARKER).is_file() => {
+            let _ = std::fs::remove_dir_all(&staging);
+            Ok(dir.to_path_buf())
+        }
+        Err(e) => Err(e),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_directory_appears_complete_once() {
+        let root = std::env::temp_dir().join(format!("arns-atomic-dir-{}", std::process::id()));
+        let dir = root.join("models");
+        let files = [("a.xml", &b"<a/>"[..]), ("sub/b.xml", &b"<b/>"[..])];
+        assert_eq!(write_dir(&dir, files).unwrap(), dir);
+        assert_eq!(std::fs::read(dir.join("sub/b.xml")).unwrap(), b"<b/>");
+        assert!(dir.join(COMPLETE_MARKER).is_file());
+        // A second call keeps the complete copy and leaves no staging directory behind.
+        write_dir(&dir, [("a.xml", &b"other"[..])]).unwrap();
+        assert_eq!(std::fs::read(dir.join("a.xml")).unwrap(), b"<a/>");
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 
     #[test]
     fn the_final_name_appears_only_when_complete() {

@@ -6,6 +6,7 @@
 
 pub mod atomic;
 pub mod csv_file;
+pub mod hash;
 pub mod replay;
 
 /// The message for a JSON syntax error: where, then serde_json's text.

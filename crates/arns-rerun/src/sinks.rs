@@ -119,13 +119,6 @@ pub(crate) fn open_stream(
     })
 }
 
-/// FNV-1a, 64 bit: a hash that is stable across Rust versions and platforms.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
 /// The deterministic recording id: `<scenario name>-<fnv1a64 of the resolved JSON, hex>`.
 pub fn recording_id_for(meta: &RecordingMeta) -> String {
     let name: String = meta
@@ -139,5 +132,6 @@ pub fn recording_id_for(meta: &RecordingMeta) -> String {
             }
         })
         .collect();
-    format!("{name}-{:016x}", fnv1a64(meta.scenario_json.as_bytes()))
+    let hash = arns_io::hash::stable_hash64([meta.scenario_json.as_bytes()]);
+    format!("{name}-{hash:016x}")
 }

@@ -163,40 +163,12 @@ impl Catalog {
 
     /// Write the embedded models into `$TMPDIR/arns-models-<hash>/` (atomically, once).
     pub fn materialize_models(&self) -> std::io::Result<PathBuf> {
-        // FNV-1a over names and contents: stable across runs and builds.
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for (p, c) in self.models {
-            for b in p.as_bytes().iter().chain(c.iter()) {
-                h ^= u64::from(*b);
-                h = h.wrapping_mul(0x0100_0000_01b3);
-            }
-        }
+        // Over names and contents: stable across runs and builds.
+        let h = arns_io::hash::stable_hash64(
+            self.models.iter().flat_map(|(p, c)| [p.as_bytes(), &c[..]]),
+        );
         let dir = std::env::temp_dir().join(format!("arns-models-{h:016x}"));
-        if dir.join(".complete").is_file() {
-            return Ok(dir);
-        }
-        // Unique per call (process id + a counter), so threads of one process cannot collide.
-        static STAGING: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let nth = STAGING.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let staging =
-            std::env::temp_dir().join(format!("arns-models-{h:016x}.{}.{nth}", std::process::id()));
-        for (p, c) in self.models {
-            let target = staging.join(p);
-            if let Some(parent) = target.parent() {
-                std::fs::create_dir_all(parent)?;
-            }
-            std::fs::write(&target, c)?;
-        }
-        std::fs::write(staging.join(".complete"), b"")?;
-        match std::fs::rename(&staging, &dir) {
-            Ok(()) => Ok(dir),
-            // Another process won the race: use its copy.
-            Err(_) if dir.join(".complete").is_file() => {
-                let _ = std::fs::remove_dir_all(&staging);
-                Ok(dir)
-            }
-            Err(e) => Err(e),
-        }
+        arns_io::atomic::write_dir(&dir, self.models.iter().map(|(p, c)| (*p, &c[..])))
     }
 }
 

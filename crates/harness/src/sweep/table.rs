@@ -10,7 +10,6 @@
 //! an empty field means "never" (or no peak: the variant did not run). Floats are in
 //! shortest round-trip form, as in the traces.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use serde_json::Value;
@@ -21,15 +20,6 @@ use arns_core::interpretation::{PainClass, ThermalClass};
 
 /// File name of an unsharded sweep's table.
 pub const TABLE_FILE: &str = "sweep.csv";
-
-/// A CSV field: quoted (with `"` doubled) when it holds a comma, quote or line break.
-fn field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_owned()
-    }
-}
 
 fn value_text(v: &Value) -> String {
     match v {
@@ -42,10 +32,10 @@ fn time(t: Option<f64>) -> String {
     t.map_or_else(String::new, |t| t.to_string())
 }
 
-/// The row of one variant (without the line end).
-fn row(v: &VariantEntry) -> String {
-    let mut cells = vec![v.index.to_string(), field(&v.name)];
-    cells.extend(v.set.iter().map(|a| field(&value_text(&a.value))));
+/// The cells of one variant's row.
+fn row(v: &VariantEntry) -> Vec<String> {
+    let mut cells = vec![v.index.to_string(), v.name.clone()];
+    cells.extend(v.set.iter().map(|a| value_text(&a.value)));
     let kind = serde_json::to_value(&v.status)
         .ok()
         .and_then(|s| s.get("kind").and_then(Value::as_str).map(str::to_owned))
@@ -86,27 +76,46 @@ fn row(v: &VariantEntry) -> String {
         time(thermal(ThermalClass::Normal, false)),
         v.transitions.len().to_string(),
     ]);
-    cells.join(",")
+    cells
 }
 
-/// The whole table as text.
-pub fn table(index: &SweepIndex) -> String {
-    let mut out = String::from("index,name");
-    for a in &index.axes {
-        let _ = write!(out, ",{}", field(&format!("set:{}", a.path)));
+/// The columns after the axes.
+const RESULT_COLUMNS: [&str; 12] = [
+    "status",
+    "complete",
+    "peak_depth_m",
+    "peak_force_n",
+    "peak_stress_pa",
+    "first_II_s",
+    "first_III_s",
+    "first_IV_s",
+    "last_I_s",
+    "first_hot_s",
+    "last_normal_s",
+    "transitions",
+];
+
+/// The whole table as text, written by the `csv` crate as every CSV of the project is
+/// (fields quoted, `"` doubled, where a comma, quote or line break needs it; `\n` line ends).
+pub fn table(index: &SweepIndex) -> std::io::Result<String> {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let header = ["index".to_owned(), "name".to_owned()]
+        .into_iter()
+        .chain(index.axes.iter().map(|a| format!("set:{}", a.path)))
+        .chain(RESULT_COLUMNS.iter().map(|c| (*c).to_owned()));
+    let rows = std::iter::once(header.collect::<Vec<_>>()).chain(index.variants.iter().map(row));
+    for r in rows {
+        w.write_record(&r).map_err(std::io::Error::other)?;
     }
-    out.push_str(
-        ",status,complete,peak_depth_m,peak_force_n,peak_stress_pa,first_II_s,first_III_s,\
-         first_IV_s,last_I_s,first_hot_s,last_normal_s,transitions\n",
-    );
-    for v in &index.variants {
-        out.push_str(&row(v));
-        out.push('\n');
-    }
-    out
+    let bytes = w
+        .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    String::from_utf8(bytes).map_err(std::io::Error::other)
 }
 
 /// Write the table of `index` to `path` (atomically: `path.partial`, then renamed).
 pub fn write_table(index: &SweepIndex, path: &Path) -> std::io::Result<()> {
-    arns_io::atomic::write(path, table(index).as_bytes())
+    arns_io::atomic::write(path, table(index)?.as_bytes())
 }

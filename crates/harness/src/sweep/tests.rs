@@ -197,7 +197,10 @@ fn merged_shard_indexes_equal_the_unsharded_index() {
     for n in 1..=7 {
         let merged = merge::merge_indexes(&shard_files(7, n, "h"), &[]).unwrap();
         assert_eq!(pretty(&merged), pretty(&index_of(7, None, "h")), "N = {n}");
-        assert_eq!(table::table(&merged), table::table(&index_of(7, None, "h")));
+        assert_eq!(
+            table::table(&merged).unwrap(),
+            table::table(&index_of(7, None, "h")).unwrap()
+        );
     }
 }
 
@@ -244,7 +247,7 @@ fn merge_refuses_missing_duplicate_foreign_and_short_shards() {
 
 #[test]
 fn the_table_has_one_row_per_variant() {
-    let t = table::table(&index_of(2, None, "h"));
+    let t = table::table(&index_of(2, None, "h")).unwrap();
     let lines: Vec<&str> = t.lines().collect();
     assert_eq!(lines.len(), 3);
     assert_eq!(
