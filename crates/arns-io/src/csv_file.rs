@@ -53,12 +53,11 @@ impl CsvFile {
             .try_for_each(|v| self.field(format_args!("{v}")))
     }
 
-    /// Appends optional integer fields: the number, or an empty field for `None`.
-    pub fn optional_ints(&mut self, values: &[Option<u64>]) -> std::io::Result<()> {
-        values.iter().try_for_each(|v| match v {
-            Some(v) => self.field(format_args!("{v}")),
-            None => self.out.write_field([]).map_err(into_io),
-        })
+    /// Appends signed integer fields.
+    pub fn signed_ints(&mut self, values: &[i64]) -> std::io::Result<()> {
+        values
+            .iter()
+            .try_for_each(|v| self.field(format_args!("{v}")))
     }
 
     fn field(&mut self, text: std::fmt::Arguments<'_>) -> std::io::Result<()> {

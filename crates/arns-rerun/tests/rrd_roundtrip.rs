@@ -204,7 +204,7 @@ fn write_run_counting(
             force_n: if contact.is_some() { 5.0 } else { 0.0 },
             stress_pa: 1.0e4,
             t_ac: 100.0,
-            spikes: harness::record::SpikeState::new([0.0, 0.2, 0.4, 0.5]),
+            spikes: harness::record::SpikeState::new([0.1, 0.2, 0.4, 0.5]),
             skin: Default::default(),
             overflow: &[],
             felt: &[],

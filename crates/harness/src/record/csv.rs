@@ -6,7 +6,7 @@
 //! `depth_m.<patch>,force_n.<patch>,stress_pa.<patch>,pain_class.<patch>` ([`PATCH_COLUMNS`];
 //! [`super::PatchReading`]); then, for every patch (the fingertip of `robot.tissue_geoms` is
 //! `fingertip`) and each of its `max_contacts` slots k (0-based), what the slot felt:
-//! `felt_key.<patch>.<k>` (the touching body's MuJoCo id, empty when the slot felt
+//! `felt_key.<patch>.<k>` (the touching body's MuJoCo id, -1 when the slot felt
 //! nothing), `felt_depth_m.<patch>.<k>` and `felt_radius_m.<patch>.<k>` (m, 0 when it felt
 //! nothing) ([`FELT_COLUMNS`]; [`super::Felt`]). These are what `arns replay RUN.csv
 //! --scenario S` feeds the same perception to give every patch's class again.
@@ -159,7 +159,9 @@ impl Recorder for CsvRecorder {
         }
         for i in 0..self.slots {
             let f = r.felt.get(i).copied().unwrap_or_default();
-            out.optional_ints(&[f.key])?;
+            // -1: nothing felt (MuJoCo's "no id"; a body id is ≥ 0), so that the column stays
+            // numeric for readers of numeric tables.
+            out.signed_ints(&[f.key.and_then(|k| i64::try_from(k).ok()).unwrap_or(-1)])?;
             out.floats(&[f.depth_m, f.object_radius_m])?;
         }
         out.end_row()
