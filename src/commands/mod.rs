@@ -1,5 +1,5 @@
-//! Subcommands beyond `run`/`list`/`validate`/`show`/`schema` (those live in main.rs), one
-//! module each.
+//! The subcommands, one module each (main.rs keeps the command line and the dispatch), and
+//! what they share: exit-code failures, output checks, stdout, signals.
 
 pub mod check;
 pub mod compare;
@@ -7,8 +7,12 @@ pub mod figures;
 pub mod junit;
 pub mod live;
 pub mod replay;
+pub mod run;
+pub mod scenarios;
 pub mod sweep;
 pub mod sweep_merge;
+
+use std::path::{Path, PathBuf};
 
 /// An error with the exit code it maps to (2 bad input, 1 runtime failure).
 #[derive(Debug)]
@@ -65,4 +69,48 @@ pub fn dir_name(name: &str) -> String {
             }
         })
         .collect()
+}
+
+/// Fail early if `path` cannot be created (missing or read-only directory).
+pub fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
+    if path.is_dir() {
+        return Err(bad_input(anyhow::anyhow!(
+            "{what} {}: is a directory, expected a file path",
+            path.display()
+        )));
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(bad_input(anyhow::anyhow!(
+            "{what} {}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    let probe = dir.join(format!(".arns-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| {
+        bad_input(anyhow::anyhow!(
+            "{what} {}: cannot write in {}: {e}",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Writes `text` to stdout. A reader that stops early (`arns show X | head`) is not an error:
+/// the rest is not wanted.
+pub fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(runtime(anyhow::Error::new(e).context("writing to stdout")))
+        }
+        _ => Ok(()),
+    }
 }
