@@ -9,7 +9,7 @@ use mujoco::{Model, ObjType};
 use arns_core::skin::PatchSpec;
 
 use crate::catalog::{Catalog, Loaded};
-use crate::scenario::{resolve_name, PatchDef, Scenario, ScenarioError};
+use crate::scenario::{PatchDef, Scenario, ScenarioError};
 use crate::script::Script;
 use crate::sense::hertz_radius_of;
 
@@ -344,4 +344,27 @@ fn patch_geoms(
     }
     geoms.sort_unstable();
     Ok(geoms)
+}
+
+/// Look up a named model element (the scenario names model elements; they are resolved
+/// against the model here, at load, not in the scenario's definition) for the scenario value at JSON `path`; a missing name is a
+/// [`ScenarioError`] "no <kind> named "<name>" in the model".
+pub(crate) fn resolve_name(
+    model: &mujoco::Model,
+    kind: mujoco::ObjType,
+    name: &str,
+    file: &str,
+    path: impl Into<String>,
+) -> Result<usize, ScenarioError> {
+    model.name_to_id(kind, name).ok_or_else(|| {
+        let what = match kind {
+            mujoco::ObjType::Key => "keyframe".to_owned(),
+            other => format!("{other:?}").to_lowercase(),
+        };
+        ScenarioError::new(
+            file,
+            path,
+            format!("no {what} named \"{name}\" in the model"),
+        )
+    })
 }

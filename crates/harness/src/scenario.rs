@@ -345,28 +345,6 @@ impl ScenarioError {
     }
 }
 
-/// Look up a named model element for the scenario value at JSON `path`; a missing name is a
-/// [`ScenarioError`] "no <kind> named "<name>" in the model".
-pub(crate) fn resolve_name(
-    model: &mujoco::Model,
-    kind: mujoco::ObjType,
-    name: &str,
-    file: &str,
-    path: impl Into<String>,
-) -> Result<usize, ScenarioError> {
-    model.name_to_id(kind, name).ok_or_else(|| {
-        let what = match kind {
-            mujoco::ObjType::Key => "keyframe".to_owned(),
-            other => format!("{other:?}").to_lowercase(),
-        };
-        ScenarioError::new(
-            file,
-            path,
-            format!("no {what} named \"{name}\" in the model"),
-        )
-    })
-}
-
 pub use arns_io::json_syntax_message;
 
 /// Parse scenario JSON text (`origin` names the file in messages). Only syntax and shape are

@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use mujoco::{Data, Model, ObjType};
 
-use crate::scenario::{resolve_name, Action, Scenario, ScenarioError};
+use crate::prepare::resolve_name;
+use crate::scenario::{Action, Scenario, ScenarioError};
 
 /// An event resolved against the model.
 #[derive(Debug, Clone, Copy)]
