@@ -49,7 +49,8 @@ enum Command {
 
     /// Run scenarios and compare their pain-class transitions with their goldens.
     Check(commands::check::Args),
-    /// Run tissue → spiking → interpretation (no MuJoCo) on a recorded stimulus CSV.
+    /// Run tissue → spiking → interpretation (no MuJoCo) on a recorded stimulus CSV or on a
+    /// run's own CSV (`arns run --csv`).
     Replay(commands::replay::Args),
     /// Run a family of scenario variants (cartesian product of --set values) in parallel.
     Sweep(commands::sweep::Args),

@@ -261,8 +261,13 @@ def replay(
     stimulus: Union[str, os.PathLike[str], npt.NDArray[Any], Mapping[str, ArrayLike], Any],
     config: Optional[Config] = None,
     out: Union[None, str, os.PathLike[str]] = None,
+    scenario: Union[None, str, os.PathLike[str], Mapping[str, Any]] = None,
 ) -> Any:
     """``arns replay`` on a CSV path, a structured array, a DataFrame or a dict of columns.
+
+    ``scenario``: the resolved scenario ``arns show S`` prints (a path or a dict), as
+    ``arns replay --scenario``: a run's own CSV (its ``felt_*`` columns) replays every patch's
+    class of the run; a skin's stimulus has ``depth_m.<patch>`` columns.
 
     Returns the columns t, depth_m, r_delta, r_eff, r_v, p_sigma, xi (float64), pain_class,
     thermal_class (uint8): a DataFrame for a DataFrame input, else a structured array.

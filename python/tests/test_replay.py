@@ -1,5 +1,8 @@
 """arns.replay against `arns replay` on finger-press's recorded stimulus: bit for bit, for a
-CSV path, a pandas DataFrame and a numpy structured array; errors with the CLI's messages."""
+CSV path, a pandas DataFrame and a numpy structured array; errors with the CLI's messages.
+And a run's own CSV (`arns run S --csv`) of the skin scenarios two-contacts, forearm-bump
+and pinch, replayed with the resolved scenario (`arns show S`): every patch's class as the
+CLI's replay and as the run gives it."""
 
 import csv
 import json
@@ -10,6 +13,7 @@ import pandas as pd
 import pytest
 
 import arns
+from conftest import resolved_scenario
 
 
 def read_csv_exact(path):
@@ -159,3 +163,76 @@ def test_bad_stimulus_rows_name_the_row_and_column():
         arns.replay({"t": t_bad, "depth_m": 0 * t})
     with pytest.raises(arns.StimulusError, match="row 1, column `t_ac`: inf is not finite"):
         arns.replay({"t": t, "depth_m": 0 * t, "t_ac": [1700, np.inf, 0, 0, 0]})
+
+
+# ---------------------------------------------------------------- a run's own CSV
+
+SKIN_RUNS = ["two-contacts", "forearm-bump", "pinch"]
+
+
+def read_text_columns(path):
+    """A CSV's columns as the text of their cells."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {name: [r[i] for r in rows[1:]] for i, name in enumerate(rows[0])}
+
+
+@pytest.fixture(scope="module", params=SKIN_RUNS)
+def skin_run(request, cli, tmp_path_factory):
+    """`arns run S --csv run.csv` and `arns replay run.csv --scenario S --out cli.csv`."""
+    name = request.param
+    d = tmp_path_factory.mktemp(name)
+    run = d / "run.csv"
+    subprocess.run([cli, "run", name, "--no-rrd", "--csv", str(run)],
+                   check=True, cwd=d, stdout=subprocess.DEVNULL)
+    out = d / "cli.csv"
+    subprocess.run([cli, "replay", str(run), "--scenario", name, "--out", str(out)],
+                   check=True, stdout=subprocess.DEVNULL)
+    return {"name": name, "run": run, "cli": out}
+
+
+def test_run_csv_replay_gives_the_clis_and_the_runs_patch_classes(skin_run, tmp_path):
+    scenario = resolved_scenario(skin_run["name"])
+    out = tmp_path / "py.csv"
+    got = arns.replay(skin_run["run"], scenario=scenario, out=out)
+    want = read_text_columns(skin_run["cli"])
+    run = read_text_columns(skin_run["run"])
+    assert isinstance(got, np.ndarray) and list(got.dtype.names) == list(want)
+    classes = [c for c in want if c.startswith("pain_class.")]
+    assert classes == ["pain_class.fingertip", "pain_class.forearm", "pain_class.upperarm"]
+    for c in classes:
+        assert got[c].dtype == np.uint8
+        assert [str(v) for v in got[c]] == want[c], c
+        assert want[c] == run[c], c
+    assert any(v != "1" for v in want["pain_class.forearm"]), "the forearm felt pain"
+    # The same file as the CLI's, byte for byte (every column, floats bit for bit).
+    assert out.read_bytes() == skin_run["cli"].read_bytes()
+    # The resolved scenario as a file gives the same.
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps(scenario))
+    again = arns.replay(str(skin_run["run"]), scenario=path)
+    for c in got.dtype.names:
+        assert np.array_equal(again[c], got[c]), c
+
+
+def test_run_csv_errors(skin_run, finger_press, tmp_path):
+    scenario = resolved_scenario(skin_run["name"])
+    with pytest.raises(arns.StimulusError, match="a run's CSV .* scenario="):
+        arns.replay(skin_run["run"])
+    with pytest.raises(ValueError, match="give one"):
+        arns.replay(skin_run["run"], arns.Config(), scenario=scenario)
+    # Another scenario's patches: the first slot column it does not have.
+    with pytest.raises(arns.StimulusError, match=r"line 1: column `felt_key\.fingertip\.1`"):
+        arns.replay(skin_run["run"], scenario=resolved_scenario("finger-press"))
+    # A scenario that is not resolved, or a bad value in it: the JSON path.
+    with pytest.raises(arns.ConfigError, match="at `extends`.*arns show"):
+        arns.replay(skin_run["run"], scenario={**scenario, "extends": "base"})
+    bad = json.loads(json.dumps(scenario))
+    bad["robot"]["patches"]["forearm"]["max_contacts"] = "four"
+    with pytest.raises(arns.ConfigError, match=r"at `robot\.patches\.forearm\.max_contacts`"):
+        arns.replay(skin_run["run"], scenario=bad)
+    # A fingertip scenario with a one-patch stimulus: replayed with its `arns` section.
+    fp = resolved_scenario("finger-press")
+    cfg = arns.Config(finger_press["config"])
+    assert np.array_equal(arns.replay(finger_press["stimulus"], scenario=fp),
+                          arns.replay(finger_press["stimulus"], cfg))

@@ -13,6 +13,25 @@ use harness::scenario::{Action, Scenario};
 
 use super::{bad_input, runtime, Failure};
 
+/// The file contracts, after the options of `arns replay --help` (the `Args` docs in short).
+const FILES_HELP: &str = "\
+Inputs:
+  stimulus      t (s, strictly increasing, uniform step), depth_m (m, >= 0), optional radius_m
+                (m, default 0.1) and t_ac (counts, default 1700); any other column is an error.
+                Output: t,depth_m,r_delta,r_eff,r_v,p_sigma,xi,pain_class,thermal_class.
+  skin stimulus with --scenario of a whole-arm skin: depth_m.<patch> and optional
+                radius_m.<patch> per patch; the output adds each patch's columns.
+  a run's CSV   as `arns run S --csv RUN.csv` wrote it (it has felt_key.<patch>.<k> columns),
+                with --scenario S: t, t_ac and felt_key/felt_depth_m/felt_radius_m.<patch>.<k>
+                are read, every other column is ignored. Each slot's contact goes through the
+                run's skin perception (its patches, time step and human resets) and gives every
+                patch's pain_class.<patch> of the run bit for bit. Output:
+                t,t_ac,r_delta,r_eff,r_v,p_sigma,xi,pain_class,thermal_class (the loudest slot's
+                spikes, the robot class without controller, the thermal class), then
+                pain_class.<patch> per patch, then r_delta,r_eff,r_v,p_sigma,xi.<patch>.<k> per
+                contact slot.
+Bad input exits with 2 and names the file, line, column and value; nothing is written.";
+
 /// Arguments of `arns replay`.
 ///
 /// Input columns: `t` (s, strictly increasing, uniform step), `depth_m` (m, ≥ 0), optional
@@ -34,6 +53,7 @@ use super::{bad_input, runtime, Failure};
 /// patch, then `r_delta,r_eff,r_v,p_sigma,xi.<patch>.<k>` per contact slot
 /// (`arns_io::replay::run`).
 #[derive(Debug, clap::Args)]
+#[command(after_long_help = FILES_HELP)]
 pub struct Args {
     /// Stimulus CSV (header; columns t, depth_m [, radius_m, t_ac] in any order), or a run's
     /// CSV as `arns run S --csv` wrote it (needs `--scenario S`).

@@ -1,8 +1,9 @@
 //! `arns replay`: the aRNS perception on recorded stimuli. Values are checked against
 //! Eqs. (1)–(8) computed here by hand and against arns_core's explicit per-neuron reference;
 //! the CLI's file contract (columns, errors, exit codes, no output on error) by spawning the
-//! binary; and a round trip replays the `finger-press` run's own stimulus and must give its
-//! spike columns bit for bit.
+//! binary; a round trip replays the `finger-press` run's own stimulus and must give its
+//! spike columns bit for bit; and a run's own CSV (`arns run S --csv`) replayed with its
+//! scenario must give every patch's class of the run, row for row.
 
 use crate::common;
 
@@ -854,6 +855,310 @@ fn replaying_forearm_bump_reproduces_the_forearm_spikes_and_reports_idle_patches
         "{err}"
     );
     assert!(!out2.exists() && !dir.join("bad-out.csv.partial").exists());
+}
+
+// ---------------------------------------------------------------- a run's own CSV
+
+/// A run's CSV and its replay, as text.
+struct RunAndReplay {
+    run_header: Vec<String>,
+    run: Vec<Vec<String>>,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl RunAndReplay {
+    /// A column of the run's CSV.
+    fn run_col(&self, name: &str) -> Vec<&str> {
+        let c = col(&self.run_header, name);
+        self.run.iter().map(|r| r[c].as_str()).collect()
+    }
+    /// A column of the replay's output.
+    fn col(&self, name: &str) -> Vec<&str> {
+        let c = col(&self.header, name);
+        self.rows.iter().map(|r| r[c].as_str()).collect()
+    }
+}
+
+/// `arns run S --csv run.csv --no-rrd` in `dir`, then `arns replay run.csv --scenario S
+/// --out r.csv`.
+fn run_then_replay(dir: &Path, scenario: &str) -> RunAndReplay {
+    let o = common::run_in(&["run", scenario, "--csv", "run.csv", "--no-rrd"], dir);
+    assert!(o.status.success(), "{scenario}: {}", stderr(&o));
+    let o = common::run_in(
+        &[
+            "replay",
+            "run.csv",
+            "--scenario",
+            scenario,
+            "--out",
+            "r.csv",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{scenario}: {}", stderr(&o));
+    let (run_header, run) = common::read_csv(&dir.join("run.csv"));
+    let (header, rows) = common::read_csv(&dir.join("r.csv"));
+    assert_eq!(rows.len(), run.len(), "{scenario}: one row per step");
+    RunAndReplay {
+        run_header,
+        run,
+        header,
+        rows,
+    }
+}
+
+/// The first row where two columns differ, as a message.
+fn first_diff(name: &str, run: &[&str], replay: &[&str], t: &[&str]) -> Option<String> {
+    let k = run.iter().zip(replay).position(|(a, b)| a != b)?;
+    Some(format!(
+        "{name} differs first at row {k} (t = {}): run {} vs replay {}",
+        t[k], run[k], replay[k]
+    ))
+}
+
+#[test]
+fn replaying_a_runs_own_csv_gives_every_patchs_class_bit_for_bit() {
+    for (scenario, touched) in [
+        ("two-contacts", &["fingertip", "forearm"][..]),
+        ("forearm-bump", &["forearm"][..]),
+        ("pinch", &["forearm"][..]),
+    ] {
+        let dir_guard = common::scratch(&format!("replay-run-{scenario}"));
+        let r = run_then_replay(dir_guard.path(), scenario);
+        let t = r.run_col("t");
+        let patches: Vec<&str> = r
+            .run_header
+            .iter()
+            .filter_map(|h| h.strip_prefix("pain_class."))
+            .collect();
+        assert_eq!(patches, ["fingertip", "forearm", "upperarm"], "{scenario}");
+        for p in &patches {
+            let name = format!("pain_class.{p}");
+            let (run, replay) = (r.run_col(&name), r.col(&name));
+            if let Some(m) = first_diff(&name, &run, &replay, &t) {
+                panic!("{scenario}: {m}");
+            }
+            let felt_pain = run.iter().any(|c| *c != "1");
+            assert_eq!(
+                felt_pain,
+                touched.contains(p),
+                "{scenario}: {name} felt pain"
+            );
+        }
+        // The loudest slot's spikes and the thermal class are the run's too.
+        for name in [
+            "r_delta",
+            "r_eff",
+            "r_v",
+            "p_sigma",
+            "xi",
+            "thermal_class",
+            "t",
+            "t_ac",
+        ] {
+            if let Some(m) = first_diff(name, &r.run_col(name), &r.col(name), &t) {
+                panic!("{scenario}: {m}");
+            }
+        }
+        // The robot class has no controller to wait for: never above the run's.
+        let (run, replay) = (r.run_col("pain_class"), r.col("pain_class"));
+        assert!(run.iter().zip(&replay).all(|(a, b)| b <= a), "{scenario}");
+    }
+}
+
+#[test]
+fn replaying_a_fingertip_runs_csv_rises_with_the_runs_class_and_latches_iv_with_it() {
+    // finger-press: the one patch `fingertip` of robot.tissue_geoms. Its CSV has no
+    // pain_class.fingertip; the robot class is the patch's except that it waits for the
+    // controller before returning to I.
+    let dir_guard = common::scratch("replay-run-finger-press");
+    let r = run_then_replay(dir_guard.path(), "finger-press");
+    assert!(!r.run_header.iter().any(|h| h == "pain_class.fingertip"));
+    let t = r.run_col("t");
+    let (run, patch) = (r.run_col("pain_class"), r.col("pain_class.fingertip"));
+    let rises = |classes: &[&str]| -> Vec<(usize, String)> {
+        let mut out = Vec::new();
+        let mut prev = "1";
+        for (k, c) in classes.iter().enumerate() {
+            if *c > prev {
+                out.push((k, (*c).to_owned()));
+            }
+            prev = c;
+        }
+        out
+    };
+    let want = rises(&run);
+    assert_eq!(
+        want.iter().map(|(_, c)| c.as_str()).collect::<Vec<_>>(),
+        ["2", "2", "3", "2", "3", "4"],
+        "finger-press: light, moderate, severe"
+    );
+    assert_eq!(
+        rises(&patch),
+        want,
+        "the fingertip rises at the run's steps"
+    );
+    for (k, (a, b)) in run.iter().zip(&patch).enumerate() {
+        assert!(b <= a, "fingertip {b} above the run's {a} at t = {}", t[k]);
+        if *a == "4" {
+            assert_eq!(*b, "4", "class IV latched on the fingertip at t = {}", t[k]);
+        }
+    }
+    for name in ["r_delta", "r_eff", "r_v", "p_sigma", "xi", "thermal_class"] {
+        if let Some(m) = first_diff(name, &r.run_col(name), &r.col(name), &t) {
+            panic!("finger-press: {m}");
+        }
+    }
+}
+
+#[test]
+fn replaying_a_run_with_a_human_reset_resets_at_the_same_step() {
+    // two-contacts with a human reset while the fingertip is in class II (its spikes below
+    // the class-II threshold, not yet zero) and the forearm in class III.
+    let dir_guard = common::scratch("replay-run-reset");
+    let dir = dir_guard.path();
+    let o = common::run_in(&["show", "two-contacts"], dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut sc: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let events = sc["events"].as_array_mut().expect("events");
+    events.push(serde_json::json!({"at_s": 2.299, "action": {"reset": null}}));
+    std::fs::write(dir.join("reset.json"), sc.to_string()).expect("write");
+    let r = run_then_replay(dir, "reset.json");
+    let t = r.run_col("t");
+    let (run, replay) = (
+        r.run_col("pain_class.fingertip"),
+        r.col("pain_class.fingertip"),
+    );
+    if let Some(m) = first_diff("pain_class.fingertip", &run, &replay, &t) {
+        panic!("{m}");
+    }
+    // The reset took the fingertip back to I while it still fired (s ≠ 0).
+    let k = t.iter().position(|t| *t == "2.299").expect("t = 2.299");
+    assert_eq!((run[k - 1], run[k]), ("2", "1"), "the reset at t = 2.299");
+    let p = col(&r.header, "p_sigma.fingertip.0");
+    assert_ne!(r.rows[k][p], "0.0", "the fingertip still fires");
+    for name in ["pain_class.forearm", "pain_class.upperarm"] {
+        if let Some(m) = first_diff(name, &r.run_col(name), &r.col(name), &t) {
+            panic!("{m}");
+        }
+    }
+}
+
+#[test]
+fn a_runs_csv_needs_its_scenario_exits_2_on_a_mismatch_and_dt_check_reads_it() {
+    let dir_guard = common::scratch("replay-run-errors");
+    let dir = dir_guard.path();
+    let o = common::run_in(
+        &["run", "two-contacts", "--csv", "run.csv", "--no-rrd"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Without --scenario: the run's patches, step and resets are unknown.
+    let o = common::run_in(&["replay", "run.csv", "--out", "r.csv"], dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("replay it with --scenario S"),
+        "{}",
+        stderr(&o)
+    );
+    // Another scenario's patches: the first slot column it does not have is named.
+    let o = common::run_in(
+        &[
+            "replay",
+            "run.csv",
+            "--scenario",
+            "finger-press",
+            "--out",
+            "r.csv",
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("run.csv: line 1")
+            && err.contains("`felt_key.fingertip.1`")
+            && err.contains("fingertip (k < 1)"),
+        "{err}"
+    );
+    // A bad cell: file, line, column and value.
+    let text = std::fs::read_to_string(dir.join("run.csv")).expect("read");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).expect("column");
+    let (key, c) = (at("felt_key.forearm.0"), at("felt_radius_m.forearm.0"));
+    let k = (1..lines.len())
+        .find(|&k| !matches!(lines[k].split(',').nth(key), None | Some("" | "-1")))
+        .expect("a forearm contact");
+    let mut cells: Vec<String> = lines[k].split(',').map(str::to_owned).collect();
+    cells[c] = "wide".into();
+    lines[k] = cells.join(",");
+    std::fs::write(dir.join("bad.csv"), lines.join("\n")).expect("write");
+    let o = common::run_in(
+        &[
+            "replay",
+            "bad.csv",
+            "--scenario",
+            "two-contacts",
+            "--out",
+            "r.csv",
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    let want = format!(
+        "bad.csv: line {}, column `felt_radius_m.forearm.0`: `wide` is not a number",
+        k + 1
+    );
+    assert!(err.contains(&want), "{err}");
+    assert!(!dir.join("r.csv").exists() && !dir.join("r.csv.partial").exists());
+    // --dt-check reads the whole file against the scenario.
+    let o = common::run_in(
+        &[
+            "replay",
+            "run.csv",
+            "--scenario",
+            "two-contacts",
+            "--dt-check",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        common::stdout(&o).contains("run.csv: ok, 12000 rows, T_s = 0.001 s"),
+        "{}",
+        common::stdout(&o)
+    );
+}
+
+#[test]
+fn replay_setups_from_resolved_scenario_json_are_the_runs_patches() {
+    // What the Python binding reads (the JSON `arns show` prints) against what the run
+    // records: the prepared scenario's patches (names, specs, slot counts).
+    for name in common::CATALOG.scenario_names() {
+        let loaded = common::load(name);
+        let json = serde_json::to_string(&loaded.scenario).expect("json");
+        let setup = replay::run::SkinSetup::from_scenario_json(&json, name)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (arns, dt) = (loaded.scenario.arns.clone(), loaded.scenario.timestep_s);
+        let prep = Prepared::new(&common::CATALOG, loaded).unwrap_or_else(|e| panic!("{e}"));
+        let want: Vec<(String, arns_core::PatchSpec)> = prep
+            .patches()
+            .iter()
+            .map(|p| (p.name.clone(), p.spec.clone()))
+            .collect();
+        assert_eq!(setup.patches, want, "{name}");
+        assert_eq!((setup.arns, setup.dt_s), (arns, dt), "{name}");
+        assert!(
+            setup.reset_at_s.is_empty(),
+            "{name}: no embedded scenario resets"
+        );
+    }
+    // A patch without max_contacts takes the scenario file's default.
+    let p: harness::scenario::PatchDef = serde_json::from_str("{}").expect("patch");
+    assert_eq!(p.max_contacts, replay::run::DEFAULT_MAX_CONTACTS);
 }
 
 // ---------------------------------------------------------------- CLI contract

@@ -13,7 +13,8 @@
 //! | `radius_m` | m | no | object radius r_c > 0 of Eq. (2); default [`DEFAULT_RADIUS_M`] = 0.1 m |
 //! | `t_ac` | BioTac counts | no | thermal signal T_AC; default [`DEFAULT_T_AC_COUNTS`] = 1700, the simulated sensor's baseline (no heat flux: no thermal stimulus) |
 //!
-//! Any other column is an error. At least two rows are needed (T_s). Values must be finite.
+//! Any other column is an error (a misspelt name is reported with the accepted ones). At
+//! least two rows are needed (T_s). Values must be finite.
 //! Errors name the file, the line (1-based, the header is line 1), the column, the value and
 //! what was expected. Trailing blank lines are ignored; a blank line followed by data is an
 //! error.
@@ -37,6 +38,14 @@
 //! (`[176, 176, 100, …]`) must all have one length n (the scenario's joint count), and the
 //! configuration is validated as for an n-joint robot (n = 1 when every per-joint value is a
 //! scalar). A scenario's `arns` section can therefore be used as it is.
+//!
+//! # Other inputs
+//! - A whole-arm skin's stimulus, one depth (and radius) column per patch: [`skin`].
+//! - A run's own CSV (`arns run S --csv`), recognised by its `felt_key.<patch>.<k>` columns
+//!   ([`run::is_run_csv`]): what every contact slot felt, fed to the same skin perception as
+//!   in the run with the scenario's patches, step and human resets ([`run::SkinSetup`]);
+//!   every column it does not need is ignored, and it gives every patch's class of the run
+//!   bit for bit: [`run`].
 //!
 //! Memory is O(1) in the length of the recording: the input is streamed line by line.
 
