@@ -27,8 +27,9 @@ pub struct ResolvedPatch {
     pub effective_modulus_pa: f64,
 }
 
-/// The name of the one patch of `robot.tissue_geoms`.
-pub const FINGERTIP: &str = "fingertip";
+/// The name of the one patch of `robot.tissue_geoms` (defined with the run replay, which
+/// reads it back).
+pub use arns_io::replay::run::FINGERTIP;
 
 /// A scenario bound to its loaded model, everything name-resolved and validated.
 #[derive(Debug, Clone)]

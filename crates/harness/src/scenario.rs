@@ -140,7 +140,7 @@ impl PatchDef {
 }
 
 fn default_max_contacts() -> usize {
-    4
+    arns_io::replay::run::DEFAULT_MAX_CONTACTS
 }
 
 /// First-order BioTac-like thermal model (see [`crate::thermal`]).

@@ -44,8 +44,9 @@ pub const COLUMNS: [&str; 13] = [
 /// The columns of each skin patch, suffixed `.<patch>`.
 pub const PATCH_COLUMNS: [&str; 4] = ["depth_m", "force_n", "stress_pa", "pain_class"];
 
-/// The columns of each contact slot, suffixed `.<patch>.<slot>`.
-pub const FELT_COLUMNS: [&str; 3] = ["felt_key", "felt_depth_m", "felt_radius_m"];
+/// The columns of each contact slot, suffixed `.<patch>.<slot>` (defined with the run
+/// replay, which reads them back).
+pub use arns_io::replay::run::FELT_COLUMNS;
 
 /// Streaming CSV recorder.
 #[derive(Debug)]

@@ -7,118 +7,23 @@
 //! reads the patch settings with the rules of a scenario's `robot.patches.<name>`.
 
 use arns_core::spiking::Channel;
-use arns_core::{ArnsConfig, Output, PatchSpec, RobotState, Skin, SkinContact};
-use arns_io::replay::{self as io, ReplayError};
+use arns_core::{Output, RobotState, Skin, SkinContact};
+use arns_io::replay as io;
 use nalgebra::{DMatrix, Vector3};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString};
+use pyo3::types::{PyDict, PyList, PyString};
 
-use crate::arrays::{fill_matrix, vector, vector3, Vector};
+use crate::arrays::{fill_matrix, vector, vector3};
 use crate::config::Config;
-use crate::errors::{config_message, value_error, ConfigError, StimulusError};
+use crate::errors::{value_error, ConfigError, StimulusError};
 
-/// Contacts a patch feels at once when its settings do not say (a scenario's default).
-const DEFAULT_MAX_CONTACTS: usize = 4;
-/// The largest pool of a patch (a scenario's limit).
-const MAX_MAX_CONTACTS: usize = 64;
+mod contact;
+mod setup;
 
-/// One contact on a named patch of an `arns.Skin` in one control step (world frame, SI
-/// units).
-///
-/// - `patch`: the name of the patch it touches (a key of the skin's `patches`);
-/// - `key`: the contact's identity while it lasts, an int in [0, 2**64) (e.g. the touching
-///   geom's id): a contact keeps its slot, and so its spiking memory, while its key is
-///   reported on the same patch;
-/// - `depth`: penetration depth δ ≥ 0, m;
-/// - `radius`: radius r_c > 0 of the touching object, m;
-/// - `u_c`: unit direction of the contact force on the robot (from the object into the
-///   robot), shape (3,);
-/// - `J_c`: translational Jacobian of the robot's contact point, shape (3, n) — rows x, y, z,
-///   one column per controlled joint; a (n, 3) array is an error; any memory order.
-///
-/// A reported contact is in contact (there is no `in_contact`: leave a contact out of the
-/// step when it ends). Attributes are writable, so one object can be refilled every step.
-#[pyclass(name = "SkinContact", module = "arns")]
-#[derive(Debug)]
-pub struct PySkinContact {
-    /// The patch's name.
-    #[pyo3(get, set)]
-    patch: String,
-    key: u64,
-    /// δ, m.
-    #[pyo3(get, set)]
-    depth: f64,
-    /// r_c, m.
-    #[pyo3(get, set)]
-    radius: f64,
-    /// u_c, (3,).
-    #[pyo3(get, set)]
-    u_c: Py<PyAny>,
-    /// J_c, (3, n).
-    #[pyo3(get, set, name = "J_c")]
-    jacobian: Py<PyAny>,
-}
-
-/// A contact key: an int in [0, 2**64).
-fn contact_key(key: &Bound<'_, PyAny>) -> PyResult<u64> {
-    if key.is_instance_of::<PyBool>() || !key.is_instance_of::<PyInt>() {
-        return Err(PyTypeError::new_err(format!(
-            "SkinContact.key: got {}, expected an int in [0, 2**64)",
-            type_name(key)
-        )));
-    }
-    key.extract::<u64>().map_err(|_| {
-        value_error(format!(
-            "SkinContact.key = {}: expected an int in [0, 2**64)",
-            key.repr().map_or_else(|_| "?".into(), |r| r.to_string())
-        ))
-    })
-}
-
-#[pymethods]
-impl PySkinContact {
-    #[new]
-    #[pyo3(signature = (patch, key, depth, radius, u_c, J_c))]
-    #[allow(non_snake_case)]
-    fn new(
-        patch: String,
-        key: &Bound<'_, PyAny>,
-        depth: f64,
-        radius: f64,
-        u_c: Py<PyAny>,
-        J_c: Py<PyAny>,
-    ) -> PyResult<Self> {
-        Ok(PySkinContact {
-            patch,
-            key: contact_key(key)?,
-            depth,
-            radius,
-            u_c,
-            jacobian: J_c,
-        })
-    }
-
-    /// The contact's identity while it lasts, an int in [0, 2**64).
-    #[getter]
-    fn key(&self) -> u64 {
-        self.key
-    }
-
-    #[setter]
-    fn set_key(&mut self, key: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.key = contact_key(key)?;
-        Ok(())
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "arns.SkinContact(patch={:?}, key={}, depth={:?}, radius={:?})",
-            self.patch, self.key, self.depth, self.radius
-        )
-    }
-}
+pub use contact::PySkinContact;
+use setup::{patch_spec, task_pose, type_name};
 
 /// A contact of a step once its arguments are read (its J_c is in the skin's pool).
 #[derive(Debug, Clone, Copy)]
@@ -141,146 +46,6 @@ fn in_contact(py: Python<'_>, e: PyErr, i: usize, field: &str) -> PyErr {
         value_error(format!("contacts[{i}].{message}"))
     } else {
         value_error(format!("contacts[{i}].{field}: {message}"))
-    }
-}
-
-/// The name of `obj`'s type, for messages.
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map_or_else(|_| "?".into(), |n| n.to_string())
-}
-
-/// `obj` as a JSON value (`json.dumps`: the rules of `arns.Config(dict)`); a value JSON
-/// cannot hold (NaN, infinity) is a `ConfigError` naming `at`.
-fn json_value(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<serde_json::Value> {
-    let py = obj.py();
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("allow_nan", false)?;
-    let text: String = py
-        .import("json")?
-        .call_method("dumps", (obj,), Some(&kwargs))
-        .map_err(|e| {
-            if e.is_instance_of::<PyValueError>(py) {
-                ConfigError::new_err(format!("{at}: {}", e.value(py)))
-            } else {
-                e
-            }
-        })?
-        .extract()?;
-    serde_json::from_str(&text).map_err(|e| ConfigError::new_err(format!("{at}: {e}")))
-}
-
-/// The settings of patch `name` (None or a mapping, as a scenario's `robot.patches.<name>`),
-/// merged over `robot` (its JSON value `robot_json`) and validated for `n` joints.
-fn patch_spec(
-    robot: &ArnsConfig,
-    robot_json: &serde_json::Value,
-    name: &str,
-    settings: &Bound<'_, PyAny>,
-    n: usize,
-) -> PyResult<PatchSpec> {
-    let at = format!("patches.{name}");
-    let mut max_contacts = DEFAULT_MAX_CONTACTS;
-    let mut merged = robot_json.clone();
-    if !settings.is_none() {
-        let items = settings.call_method0("items").map_err(|_| {
-            PyTypeError::new_err(format!(
-                "{at}: got {}, expected None or a mapping of patch settings (tissue, spiking, interpretation, max_contacts)",
-                type_name(settings)
-            ))
-        })?;
-        for item in items.try_iter()? {
-            let (field, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item?.extract()?;
-            let field: String = field
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("{at}: setting names are str")))?;
-            match field.as_str() {
-                // None: the robot's (as a scenario's null).
-                "tissue" | "spiking" | "interpretation" if value.is_none() => {}
-                "tissue" | "spiking" | "interpretation" => {
-                    let section = json_value(&value, &format!("{at}.{field}"))?;
-                    if let Some(cfg) = merged.as_object_mut() {
-                        cfg.insert(field, section);
-                    }
-                }
-                "max_contacts" => {
-                    let int = value.is_instance_of::<PyInt>() && !value.is_instance_of::<PyBool>();
-                    let pool = if int {
-                        value.extract::<usize>().ok()
-                    } else {
-                        None
-                    };
-                    let pool = pool.filter(|m| (1..=MAX_MAX_CONTACTS).contains(m));
-                    max_contacts = pool.ok_or_else(|| {
-                        ConfigError::new_err(format!(
-                            "{at}.max_contacts = {}: expected an int in 1..={MAX_MAX_CONTACTS}",
-                            value.repr().map_or_else(|_| "?".into(), |r| r.to_string())
-                        ))
-                    })?;
-                }
-                // A scenario's geom selection: the caller's loop maps its contacts to patches.
-                "geoms" | "bodies" | "group" => {}
-                other => {
-                    return Err(ConfigError::new_err(format!(
-                        "{at}: unknown field `{other}`, expected one of `tissue`, `spiking`, `interpretation`, `max_contacts`"
-                    )))
-                }
-            }
-        }
-    }
-    let text = merged.to_string();
-    let parsed = match io::parse_config(&text, "") {
-        Ok(cfg) => cfg,
-        // A value that does not deserialize: its JSON path, within the patch.
-        Err(ReplayError::Config { path, message, .. }) if !path.is_empty() => {
-            return Err(ConfigError::new_err(format!("at `{at}.{path}`: {message}")))
-        }
-        Err(e) => match serde_json::from_str::<ArnsConfig>(&text) {
-            Ok(cfg) => cfg,
-            Err(_) => {
-                return Err(ConfigError::new_err(format!(
-                    "{at}: {}",
-                    config_message(&e)
-                )))
-            }
-        },
-    };
-    let spec = PatchSpec {
-        tissue: parsed.tissue,
-        spiking: parsed.spiking,
-        interpretation: parsed.interpretation,
-        max_contacts,
-    };
-    spec.config(robot)
-        .validate(n)
-        .map_err(|e| ConfigError::new_err(e.within(&at).to_string()))?;
-    Ok(spec)
-}
-
-/// q_task as a vector: a 1-D array-like of floats.
-fn task_pose(q_task: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let py = q_task.py();
-    match q_task.extract::<Vector>() {
-        Ok(v) => Ok(v.as_array().to_vec()),
-        Err(e) => {
-            let shape = q_task
-                .getattr("shape")
-                .and_then(|s| s.extract::<Vec<usize>>());
-            Err(match shape {
-                Ok(dims) if dims.len() != 1 => {
-                    let dims: Vec<String> = dims.iter().map(usize::to_string).collect();
-                    value_error(format!(
-                        "q_task: shape ({}), expected (n,)",
-                        dims.join(", ")
-                    ))
-                }
-                _ => value_error(format!(
-                    "q_task: {}, expected a 1-D array (n,) of joint positions, rad",
-                    e.value(py)
-                )),
-            })
-        }
     }
 }
 
