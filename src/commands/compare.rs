@@ -203,7 +203,8 @@ impl MetricsRecorder {
         // the end is settled (that row itself when the settled rows began earlier).
         let time_to_return_s = self.contact_end.and_then(|(k0, t0)| {
             self.settled_from
-                .map(|(k, t)| if k >= k0 { t - t0 } else { t0 - t0 })
+                .map(|(k, t)| if k >= k0 { t } else { t0 })
+                .map(|t| t - t0)
         });
         let final_state = match (baseline, self.rows) {
             (_, 0) => "empty".to_owned(),

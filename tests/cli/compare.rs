@@ -235,6 +235,23 @@ fn receiver(save: &Path) -> (Child, u16) {
     (child, port)
 }
 
+/// Waits until the receiver has written what it was sent: `save` unchanged for 2 s (60 s at
+/// most). A receiver stopped as soon as the sender exits can still be writing, and its file
+/// then misses the last messages (2 runs in 25 here, more under load).
+fn wait_until_saved(save: &Path) {
+    let start = Instant::now();
+    let (mut size, mut since) = (None, Instant::now());
+    while start.elapsed() < Duration::from_secs(60) {
+        let now = std::fs::metadata(save).ok().map(|m| m.len());
+        if now != size {
+            (size, since) = (now, Instant::now());
+        } else if size.is_some() && since.elapsed() >= Duration::from_secs(2) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 /// Stops a receiver as a user does (Ctrl-C), so that it closes its file.
 fn stop(mut child: Child) {
     let _ = Command::new("kill")
@@ -253,7 +270,8 @@ fn stop(mut child: Child) {
 
 /// The space origins of the blueprint's views in `rrd` (`/arns/signals/pain/class`, …), as
 /// `rerun rrd print -vvv` shows them (a `[/…]` cell of a blueprint row), with the views'
-/// display names (`[arns: Events]`, …): every bracketed cell of the printed rows.
+/// display names (`[arns: Events]`, …): the bracketed cells of the printed rows that are a
+/// path or hold `: ` (no numbers).
 fn blueprint_cells(dir: &Path, rrd: &str) -> BTreeSet<String> {
     let o = rerun_cli()
         .args(["rrd", "print", "-vvv", rrd])
@@ -273,12 +291,14 @@ fn blueprint_cells(dir: &Path, rrd: &str) -> BTreeSet<String> {
         .filter_map(|cell| {
             let cell = cell.trim_matches(|c: char| c == '│' || c.is_whitespace());
             let inner = cell.strip_prefix('[')?.strip_suffix(']')?;
-            Some(inner.to_owned())
+            (inner.starts_with('/') || inner.contains(": ")).then(|| inner.to_owned())
         })
         .collect();
     assert!(
         cells.contains("/arns/events"),
-        "no view origins in the printed blueprint"
+        "no view origins in the printed blueprint ({} cells, {} lines printed)",
+        cells.len(),
+        text.lines().count()
     );
     cells
 }
@@ -327,6 +347,7 @@ fn compare_connect_shows_each_runs_skin_views_side_by_side() {
         ],
         &dir,
     );
+    wait_until_saved(&dir.join("live.rrd"));
     stop(rx);
     assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
 
