@@ -20,7 +20,7 @@ fn geom_name(model: &Model, g: usize) -> String {
         .map_or_else(|| format!("geom{g}"), str::to_owned)
 }
 
-pub(super) fn from_model_impl(model: &Model) -> SceneGeometry {
+fn from_model_impl(model: &Model) -> SceneGeometry {
     let body_names = (0..model.nbody()).map(|b| body_name(model, b)).collect();
     let raw = (0..model.ngeom())
         .filter_map(|g| {
@@ -50,7 +50,7 @@ pub(super) fn from_model_impl(model: &Model) -> SceneGeometry {
     assemble(body_names, raw)
 }
 
-pub(super) fn from_prepared_impl(prep: &Prepared) -> SceneGeometry {
+fn from_prepared_impl(prep: &Prepared) -> SceneGeometry {
     let m = &prep.model;
     let mut scene = from_model_impl(m);
     let drawn = |body: &str, geom: &str| {
@@ -79,4 +79,20 @@ pub(super) fn from_prepared_impl(prep: &Prepared) -> SceneGeometry {
         .collect();
     scene.patches = patches;
     scene
+}
+
+impl SceneGeometry {
+    /// Builds the scene from the model: every body with a drawable geom. Skipped: height fields,
+    /// meshes (no mesh data is carried), fully transparent geoms, and visual-only geoms
+    /// (`contype = conaffinity = 0`) that duplicate a collision geom of the same body (same
+    /// type, size and placement). No skin patches (see [`SceneGeometry::from_prepared`]).
+    pub fn from_model(model: &mujoco::Model) -> Self {
+        from_model_impl(model)
+    }
+
+    /// [`SceneGeometry::from_model`] of a prepared run's model, with its skin patches
+    /// (`robot.patches`; none for the fingertip of `robot.tissue_geoms`) and their geoms.
+    pub fn from_prepared(prep: &harness::prepare::Prepared) -> Self {
+        from_prepared_impl(prep)
+    }
 }

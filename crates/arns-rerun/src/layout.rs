@@ -155,25 +155,7 @@ fn skin_blueprint(scene: &SceneGeometry) -> Blueprint {
 /// planes, whose 4 m floor would set the default camera's distance), then the whole robot and
 /// scene.
 fn skin_scene_views(scene: &SceneGeometry) -> ContainerLike {
-    let mut contents = vec!["+ world/**".to_owned()];
-    for b in &scene.bodies {
-        for g in b.geoms.iter().filter(|g| g.kind == GeomKind::Plane) {
-            contents.push(format!(
-                "- {}",
-                SceneGeometry::geom_entity(&b.name, &g.name)
-            ));
-        }
-    }
-    Tabs::new([
-        Spatial3DView::new("Skin close-up")
-            .with_origin("world")
-            .with_contents(contents)
-            .into(),
-        Spatial3DView::new("Robot and scene")
-            .with_origin("world")
-            .into(),
-    ])
-    .into()
+    rooted_skin_scene_views("", scene)
 }
 
 fn finish(root: ContainerLike) -> Blueprint {
@@ -309,9 +291,9 @@ fn skin_column(root: &str, scene: &SceneGeometry) -> ContainerLike {
     .into()
 }
 
-/// The 3D slot of a skin run under `root`: a close-up of the robot and what touches it
-/// (everything under `<root>/world` but the planes, as [`skin_scene_views`]), then the whole
-/// robot and scene.
+/// The 3D slot of a skin run under `root` (`""`: a single run): a close-up of the robot and
+/// what touches it (everything under `<root>/world` but the planes), then the whole robot and
+/// scene. A side-by-side column's views are titled `<root>: …`.
 fn rooted_skin_scene_views(root: &str, scene: &SceneGeometry) -> ContainerLike {
     let mut contents = vec![format!("+ {}/**", under(root, "world"))];
     for b in &scene.bodies {
@@ -325,12 +307,19 @@ fn rooted_skin_scene_views(root: &str, scene: &SceneGeometry) -> ContainerLike {
             ));
         }
     }
+    let title = |t: &str| {
+        if root.is_empty() {
+            t.to_owned()
+        } else {
+            format!("{root}: {t}")
+        }
+    };
     Tabs::new([
-        Spatial3DView::new(format!("{root}: Skin close-up"))
+        Spatial3DView::new(title("Skin close-up"))
             .with_origin(under(root, "world"))
             .with_contents(contents)
             .into(),
-        Spatial3DView::new(format!("{root}: Robot and scene"))
+        Spatial3DView::new(title("Robot and scene"))
             .with_origin(under(root, "world"))
             .into(),
     ])

@@ -70,19 +70,21 @@ use std::path::Path;
 
 use ::rerun::{
     components::InterpolationMode, AnyValues, Arrows3D, Color, EntityPath, Points3D,
-    RecordingStream, RecordingStreamError, Scalars, SerializationError, SeriesLines, StateChange,
-    StateConfiguration, TextLog, TimeColumn, Transform3D, ViewCoordinates,
+    RecordingStream, Scalars, SeriesLines, StateChange, StateConfiguration, TextLog, TimeColumn,
+    Transform3D, ViewCoordinates,
 };
 
 use harness::record::{
     ClassChange, Event, EventKind, PainClass, Recorder, StepRecord, ThermalClass,
 };
 
+mod entities;
 mod file;
 mod from_model;
 mod groups;
 mod layout;
 pub mod live;
+mod meta;
 pub mod readback;
 mod scene;
 mod schedule;
@@ -91,6 +93,8 @@ mod sinks;
 mod skin;
 mod statics;
 
+pub use entities::*;
+pub use meta::{Part, RecordError, RecordingMeta};
 pub use scene::{BodyGeoms, Geom, GeomKind, SceneGeometry, SkinPatch};
 pub use sinks::{recording_id_for, Destination, FileCompression, LIVE_BATCH_S};
 pub use skin::patch_lane_entity;
@@ -106,130 +110,6 @@ use skin::Skin;
 use statics::{
     log_contact_styles, log_lane_configs, log_series_styles, run_property, write_properties,
 };
-
-/// Application id of every aRNS-sim recording (the blueprint is stored under it too).
-pub const APPLICATION_ID: &str = "arns-sim";
-/// Steps between two sends of a per-step entity in a file (16 s at 1 kHz). Rerun's file footer
-/// keeps an index entry per chunk in memory until the file is closed, and the buffers hold
-/// ~380 B per step: 16 000 steps gave the lowest peak of a 1-hour recording (38.5–38.8 MB;
-/// 10 000: 38.8–38.9 MB, 8000: 39.8 MB, 6000: 44.9 MB; docs/performance.md).
-pub const BATCH_STEPS: usize = 16000;
-/// Contact-force arrow length per newton of force, metres (1 cm per N).
-pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
-
-pub const TIMELINE_SIM_TIME: &str = "sim_time";
-pub const ENTITY_PAIN_CLASS: &str = "signals/pain/class";
-pub const ENTITY_THERMAL_CLASS: &str = "signals/pain/thermal_class";
-pub const ENTITY_PAIN_LANE: &str = "pain/mechanical";
-pub const ENTITY_THERMAL_LANE: &str = "pain/thermal";
-pub const ENTITY_EVENTS: &str = "events";
-/// Parent of the contact point and force arrow.
-pub const ENTITY_CONTACT: &str = "world/contact";
-pub const ENTITY_CONTACT_POINT: &str = "world/contact/point";
-pub const ENTITY_CONTACT_FORCE: &str = "world/contact/force";
-/// Spiking-state group entity; its instances are [`GROUP_SPIKES`], in that order.
-pub const ENTITY_SPIKES: &str = "signals/spikes";
-/// Instance names of [`ENTITY_SPIKES`].
-pub const GROUP_SPIKES: [&str; 5] = ["p_sigma", "r_delta", "r_eff", "r_v", "xi"];
-/// Per-joint group entities (one instance per joint, in `RecordingMeta::joint_names` order).
-pub const ENTITY_JOINT_Q: &str = "signals/joints/q";
-pub const ENTITY_JOINT_Q_D: &str = "signals/joints/q_d";
-pub const ENTITY_STIFFNESS_K_D: &str = "signals/stiffness/k_d";
-pub const ENTITY_TORQUE_TAU_FF: &str = "signals/torque/tau_ff";
-pub const ENTITY_TORQUE_TAU: &str = "signals/torque/tau";
-/// Parent of the per-patch pain lanes: patch `<name>`'s is `pain/patches/<name>`
-/// ([`patch_lane_entity`]).
-pub const ENTITY_PATCH_LANES: &str = "pain/patches";
-/// Per-patch group entities of a skin (one instance per patch, in `robot.patches` order):
-/// class (1..=4), depth (m), normal force (N), largest Hertz stress (Pa).
-pub const ENTITY_PATCH_CLASS: &str = "signals/patches/class";
-pub const ENTITY_PATCH_DEPTH: &str = "signals/patches/depth_m";
-pub const ENTITY_PATCH_FORCE: &str = "signals/patches/force_n";
-pub const ENTITY_PATCH_STRESS: &str = "signals/patches/stress_pa";
-/// Parent of the skin contacts' points and force arrows.
-pub const ENTITY_SKIN: &str = "world/skin";
-/// `Points3D`, one instance per felt skin contact, coloured by its patch's class (at
-/// [`CONTACT_SHADE`] of its brightness), labelled with the patch's name.
-pub const ENTITY_SKIN_CONTACTS: &str = "world/skin/contacts";
-/// `Arrows3D`, one instance per felt skin contact (the force on the robot,
-/// [`FORCE_ARROW_M_PER_N`] m per N, ending at the contact point).
-pub const ENTITY_SKIN_FORCES: &str = "world/skin/forces";
-/// Colours of the mechanical pain classes I, II, III, IV (RGBA), shared by the pain lanes, the
-/// skin contacts and the skin patches' geoms: Tableau 10's green, yellow and red, then
-/// ColorBrewer's darkest red of "Reds" (#A50F15) for IV; they read on the viewer's light and
-/// dark backgrounds alike. No orange: the LWR4+'s links are orange (`rgba="1 0.45 0 1"`), and
-/// an orange pad on them would not show its class.
-pub const PAIN_CLASS_COLORS: [u32; 4] = [0x59A14FFF, 0xEDC948FF, 0xE15759FF, 0xA50F15FF];
-/// Colour of a skin contact in a run whose controller gives no patch classes (the baseline
-/// reflex): Tableau 10's grey, no class's colour.
-pub const NO_CLASS_COLOR: u32 = 0xBAB0ACFF;
-/// Brightness of a skin contact's point and arrow relative to its class colour: the pad under
-/// it wears the class colour itself, and a contact of the same colour would vanish on it.
-pub const CONTACT_SHADE: f32 = 0.6;
-/// Property entity (under `__properties`) with the scenario and versions.
-pub const PROPERTY_META: &str = "arns";
-/// Property entity (under `__properties`) with `complete`.
-pub const PROPERTY_RUN: &str = "run";
-
-/// Descriptive data about the run, stored as recording properties.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordingMeta {
-    pub scenario_name: String,
-    /// The resolved scenario, as JSON.
-    pub scenario_json: String,
-    pub program_version: String,
-    pub mujoco_version: String,
-    /// Control time step T_s, seconds.
-    pub timestep_s: f64,
-    /// One name per joint, in the order of `StepRecord::q` etc.
-    pub joint_names: Vec<String>,
-}
-
-/// Why a recording could not be created or written.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum RecordError {
-    /// The Rerun SDK refused to create or write the stream (e.g. the file cannot be created).
-    #[error("rerun stream: {0}")]
-    Stream(#[from] RecordingStreamError),
-    /// Data could not be serialised to Arrow.
-    #[error("rerun serialisation: {0}")]
-    Serialization(#[from] SerializationError),
-    /// An argument is out of range (`what` says which).
-    #[error("invalid recorder setting: {what}")]
-    Invalid { what: String },
-    /// The file sink could not write everything out.
-    #[error("writing the rrd file: {message}")]
-    Sink { message: String },
-    /// The recorder was already finished.
-    #[error("recorder already finished")]
-    Finished,
-    /// The input slices are shorter than the scene or the joint list needs.
-    #[error("step record too short: {what}")]
-    ShortRecord { what: String },
-}
-
-impl From<RecordError> for std::io::Error {
-    fn from(err: RecordError) -> Self {
-        let kind = match err {
-            RecordError::ShortRecord { .. } | RecordError::Invalid { .. } => {
-                std::io::ErrorKind::InvalidInput
-            }
-            _ => std::io::ErrorKind::Other,
-        };
-        std::io::Error::new(kind, err)
-    }
-}
-
-/// One run of a side-by-side recording ([`RerunRecorder::create_side_by_side`]): the root
-/// entity its recorder writes under, and what the run is.
-#[derive(Debug, Clone, Copy)]
-pub struct Part<'a> {
-    /// Root entity name (e.g. `arns`, `baseline`); empty only for a single-run recording.
-    pub root: &'a str,
-    pub meta: &'a RecordingMeta,
-    pub scene: &'a SceneGeometry,
-}
 
 /// Entity paths and property names of one recorder, under its root.
 #[derive(Debug)]

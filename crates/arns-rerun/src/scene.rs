@@ -98,20 +98,6 @@ impl SceneGeometry {
         ])
     }
 
-    /// Builds the scene from the model: every body with a drawable geom. Skipped: height fields,
-    /// meshes (no mesh data is carried), fully transparent geoms, and visual-only geoms
-    /// (`contype = conaffinity = 0`) that duplicate a collision geom of the same body (same
-    /// type, size and placement). No skin patches (see [`SceneGeometry::from_prepared`]).
-    pub fn from_model(model: &mujoco::Model) -> Self {
-        super::from_model::from_model_impl(model)
-    }
-
-    /// [`SceneGeometry::from_model`] of a prepared run's model, with its skin patches
-    /// (`robot.patches`; none for the fingertip of `robot.tissue_geoms`) and their geoms.
-    pub fn from_prepared(prep: &harness::prepare::Prepared) -> Self {
-        super::from_model::from_prepared_impl(prep)
-    }
-
     /// Entity path of a geom: `world/bodies/<body>/<geom>`.
     pub fn geom_entity(body_name: &str, geom_name: &str) -> EntityPath {
         Self::body_entity(body_name).join(&EntityPath::new(vec![EntityPathPart::from(geom_name)]))
