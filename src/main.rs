@@ -12,11 +12,6 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 mod commands;
 use commands::{runtime, Failure};
 
-pub(crate) use arns::CATALOG;
-// The helpers the subcommands share, at the crate root for the modules that name them so.
-pub(crate) use commands::check_writable;
-pub(crate) use commands::run::{recording_meta_scene, POSE_RATE_HZ};
-
 /// Simulate the artificial Robot Nervous System (Kuehn & Haddadin, RA-L 2017) on a KUKA
 /// LWR4+ with a soft fingertip in MuJoCo 2.2. Units are SI throughout (m, s, N, N·m, rad, Pa).
 #[derive(Debug, Parser)]

@@ -16,7 +16,7 @@ use harness::simulation::Status;
 use rayon::prelude::*;
 
 use super::{bad_input, Failure};
-use crate::CATALOG;
+use arns::CATALOG;
 
 /// Exit code of `arns check` when a scenario's transitions drifted from its golden (and no
 /// scenario had bad input or failed at run time).
@@ -274,7 +274,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
         }
     }
     if let Some(p) = &args.junit {
-        crate::check_writable(p, "--junit")?;
+        crate::commands::check_writable(p, "--junit")?;
     }
     let signal = super::interrupt_flag()?;
     let t0 = Instant::now();

@@ -115,7 +115,7 @@ fn prepare_out(out: &Path) -> Result<PathBuf, Failure> {
         std::fs::create_dir(out)
             .map_err(|e| bad_input(anyhow!("--out {}: cannot create it: {e}", out.display())))?;
     }
-    crate::check_writable(&out.join(FILES[0]), "--out")?;
+    crate::commands::check_writable(&out.join(FILES[0]), "--out")?;
     Ok(out.to_path_buf())
 }
 
@@ -130,7 +130,7 @@ fn write_png(fig: &Figure, dir: &Path, file: &str) -> anyhow::Result<PathBuf> {
 
 fn simulate(job: Job) -> Result<(String, Trace), Failure> {
     let name = job.loaded.scenario.name.clone();
-    let prep = Prepared::new(&crate::CATALOG, job.loaded).map_err(bad_input)?;
+    let prep = Prepared::new(&arns::CATALOG, job.loaded).map_err(bad_input)?;
     let mut trace = Trace::new(&job.joints);
     let summary = run::run(&prep, &mut [&mut trace], &RunOptions::default()).map_err(runtime)?;
     match summary.status {

@@ -123,7 +123,7 @@ pub fn skin_setup(sc: &Scenario) -> SkinSetup {
 }
 
 fn load_scenario(name: &str) -> Result<Scenario, Failure> {
-    Ok(crate::CATALOG
+    Ok(arns::CATALOG
         .load_scenario(name)
         .map_err(bad_input)?
         .scenario)
@@ -154,7 +154,7 @@ fn output_path(out: Option<&PathBuf>, input: &Path) -> Result<PathBuf, Failure> 
             )));
         }
     }
-    crate::check_writable(out, "--out")?;
+    crate::commands::check_writable(out, "--out")?;
     Ok(out.clone())
 }
 

@@ -12,7 +12,7 @@ use harness::run::{self, RunOptions};
 use harness::simulation::Status;
 
 use super::{bad_input, check_writable, runtime, Failure};
-use crate::CATALOG;
+use arns::CATALOG;
 
 /// Arguments of `arns run`.
 #[derive(Debug, clap::Args)]

@@ -3,7 +3,7 @@
 use harness::prepare::Prepared;
 
 use super::{bad_input, emit, runtime, Failure};
-use crate::CATALOG;
+use arns::CATALOG;
 
 /// `arns list`: each embedded scenario with its description.
 pub fn list() -> Result<u8, Failure> {

@@ -14,7 +14,7 @@ use harness::sweep::{
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{bad_input, dir_name, runtime, Failure};
-use crate::CATALOG;
+use arns::CATALOG;
 use harness::record::ClassChange;
 
 /// Arguments of `arns sweep`.
@@ -192,7 +192,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
             out_dir.display()
         ))
     })?;
-    crate::check_writable(&out_dir.join(sweep::INDEX_FILE), "--out")?;
+    crate::commands::check_writable(&out_dir.join(sweep::INDEX_FILE), "--out")?;
     let jobs = match args.jobs {
         Some(j) => j as usize,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),

@@ -40,7 +40,7 @@ pub use metrics::{Metrics, MetricsRecorder, RETURN_POSITION_TOL_RAD, RETURN_SPEE
 
 use crate::commands::live::{LiveArgs, Pace};
 use crate::commands::{bad_input, dir_name, runtime, Failure};
-use crate::CATALOG;
+use arns::CATALOG;
 
 /// Arguments of `arns compare`.
 #[derive(Debug, clap::Args)]
@@ -127,7 +127,7 @@ fn run_live(
 ) -> Result<Vec<RunResult>, Failure> {
     let described = runs
         .iter()
-        .map(|(_, prep)| crate::recording_meta_scene(prep))
+        .map(|(_, prep)| crate::commands::run::recording_meta_scene(prep))
         .collect::<Result<Vec<_>, _>>()?;
     let parts: Vec<arns_rerun::Part<'_>> = runs
         .iter()
@@ -155,7 +155,7 @@ fn run_live(
         &dest,
         &name,
         &parts,
-        crate::POSE_RATE_HZ,
+        crate::commands::run::POSE_RATE_HZ,
     ) {
         Ok(r) => r,
         Err(e) => {
@@ -279,7 +279,7 @@ pub fn main(args: Args) -> Result<u8, Failure> {
     std::fs::create_dir_all(&out)
         .with_context(|| format!("--out {}: cannot create the directory", out.display()))
         .map_err(bad_input)?;
-    crate::check_writable(&out.join("compare.json"), "--out")?;
+    crate::commands::check_writable(&out.join("compare.json"), "--out")?;
 
     // SIGINT/SIGTERM stop the running simulation at a step boundary (its CSV is kept as
     // `.incomplete`); the other is not started (lockstep: stopped at the same step) and no

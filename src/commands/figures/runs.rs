@@ -7,7 +7,7 @@ use super::*;
 // ---------------------------------------------------------------------------------------
 
 fn load(name: &str) -> anyhow::Result<Loaded> {
-    crate::CATALOG
+    arns::CATALOG
         .load_scenario(name)
         .map_err(|e| anyhow!("{e}"))
 }
