@@ -214,10 +214,17 @@ impl Nervous {
     /// contact the depth must be 0 (a depth without contact is an input fault).
     pub fn step(&mut self, stim: &Stimulus<'_>, robot: &RobotState<'_>) -> &Output {
         if !stim.in_contact && stim.depth_m != 0.0 {
+            // An invalid depth is reported as such; a valid one without contact is a
+            // contradiction of the stimulus.
+            let valid = stim.depth_m.is_finite() && stim.depth_m >= 0.0;
             let fault = Fault::Stimulus {
                 field: "depth_m",
                 value: stim.depth_m,
-                expected: "0 while in_contact is false",
+                expected: if valid {
+                    "0 while in_contact is false"
+                } else {
+                    "finite and >= 0"
+                },
             };
             return self.skin.step_faulty(robot, fault);
         }
