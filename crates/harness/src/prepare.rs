@@ -46,8 +46,6 @@ pub struct Prepared {
     /// The tissue patches (`robot.patches` in name order; the one `fingertip` of
     /// `robot.tissue_geoms`).
     pub(crate) patches: Vec<ResolvedPatch>,
-    /// The geom ids of each tissue patch, in the same order.
-    pub(crate) patch_geoms: Vec<Vec<usize>>,
 }
 
 /// Failure to prepare a run: bad input (exit 2).
@@ -122,7 +120,6 @@ impl Prepared {
         Script::new(&sc, &model, &file)?;
         let patches = resolve_patches(&model, &sc, &file)?;
         Ok(Self {
-            patch_geoms: patches.iter().map(|p| p.geoms.clone()).collect(),
             patches,
             joint_names: r.joints.clone(),
             scenario: sc,
@@ -163,8 +160,8 @@ impl Prepared {
 
     /// The MuJoCo geom ids of each tissue patch, in `robot.patches` (name) order; with
     /// `robot.tissue_geoms` the one entry is the fingertip's geoms.
-    pub fn patch_geoms(&self) -> &[Vec<usize>] {
-        &self.patch_geoms
+    pub fn patch_geoms(&self) -> impl Iterator<Item = &[usize]> + '_ {
+        self.patches.iter().map(|p| p.geoms.as_slice())
     }
 
     /// The resolved tissue patches, one line each: name, pool size, E* and each geom (its

@@ -326,15 +326,7 @@ pub fn replay_run<R: Read>(
         first.get_or_insert(t);
         last = t;
     }
-    let Some(first) = first else {
-        return Err(reader.empty());
-    };
-    Ok(Stats {
-        rows: reader.rows(),
-        dt_s: setup.dt_s,
-        t_first_s: first,
-        t_last_s: last,
-    })
+    reader.stats(setup, first, last)
 }
 
 /// Replays the run's CSV `input` into `output` ([`run_output_header`]'s columns) as
@@ -362,13 +354,5 @@ pub fn check_run_file(input: &Path, setup: &SkinSetup) -> Result<Stats, ReplayEr
         first.get_or_insert(t);
         last = t;
     }
-    let Some(first) = first else {
-        return Err(reader.empty());
-    };
-    Ok(Stats {
-        rows: reader.rows(),
-        dt_s: setup.dt_s,
-        t_first_s: first,
-        t_last_s: last,
-    })
+    reader.stats(setup, first, last)
 }

@@ -11,7 +11,7 @@ use arns_core::skin::Felt;
 use super::{SkinSetup, FELT_COLUMNS, NO_KEY};
 use crate::replay::check::{check_depth, check_radius, TimeCheck};
 use crate::replay::reader::Lines;
-use crate::replay::{ReplayError, DT_TOLERANCE_S};
+use crate::replay::{ReplayError, Stats, DT_TOLERANCE_S};
 
 /// Column positions of a run's CSV.
 #[derive(Debug, Clone)]
@@ -259,6 +259,25 @@ impl<R: Read> RunReader<R> {
     }
 
     /// The error for a file without data rows.
+    /// What a read of the whole file found: its rows and first and last t (`first` None: no
+    /// row, an error).
+    pub(super) fn stats(
+        &self,
+        setup: &SkinSetup,
+        first: Option<f64>,
+        last: f64,
+    ) -> Result<Stats, ReplayError> {
+        let Some(first) = first else {
+            return Err(self.empty());
+        };
+        Ok(Stats {
+            rows: self.rows(),
+            dt_s: setup.dt_s,
+            t_first_s: first,
+            t_last_s: last,
+        })
+    }
+
     pub(super) fn empty(&self) -> ReplayError {
         ReplayError::Value {
             file: self.lines.file.clone(),
